@@ -1,0 +1,73 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "amdtdc/wind/kaimal.hpp"
+#include "amdtdc/wind/spectral.hpp"
+
+namespace amdtdc::wind {
+
+/// Constants of the wind load (paper Eq. 28), not given in the paper: air density 1.225 kg/m³
+/// (ISA sea level), force coefficient C = 1.3 (rectangular plan), tributary area per floor
+/// 35 m² (3.5 m story × 10 m width). The mean speed is KaimalParams::mean_speed_mps.
+struct LoadParams {
+  double air_density_kg_m3 = 1.225;
+  double force_coefficient = 1.3;
+  double area_m2 = 35.0;
+};
+
+/// Eq. 28 without the static term: F = ρ C A V̄ v' + ½ ρ C A v'², newtons.
+double WindForce(double v_fluct_mps, double mean_speed_mps, const LoadParams& p);
+
+/// A wind load history: force on each floor (N) at every control step k (t_k = k dt).
+/// Stored as rows of `columns()` values; one column means the same load on every floor.
+/// A generated load is periodic (it repeats every `rows()` steps); a load read from CSV is
+/// not, and steps past its end are an error caught when the run is configured.
+class WindLoad {
+ public:
+  WindLoad() = default;
+  WindLoad(std::vector<double> values, int columns, bool periodic, double dt_s);
+
+  int columns() const { return columns_; }
+  std::int64_t rows() const { return rows_; }
+  bool periodic() const { return periodic_; }
+  double dt_s() const { return dt_s_; }
+  /// Whether steps 0..steps−1 are available.
+  bool Covers(std::int64_t steps) const { return periodic_ || steps <= rows_; }
+  /// Pointer to the `columns()` forces at step k (k ≥ 0; k < rows() unless periodic).
+  const double* Row(std::int64_t k) const {
+    std::int64_t r = periodic_ ? k % rows_ : k;
+    return values_.data() + r * columns_;
+  }
+  /// Force on floor `floor` (0-based) at step k.
+  double At(std::int64_t k, int floor) const { return Row(k)[columns_ == 1 ? 0 : floor]; }
+
+ private:
+  std::vector<double> values_;
+  int columns_ = 1;
+  std::int64_t rows_ = 0;
+  bool periodic_ = true;
+  double dt_s_ = 0.0;
+};
+
+/// Kaimal + spectral representation wind load at the control period, one full period of the
+/// process (2 T0). With `independent_floors` false (the paper) one history is applied to every
+/// floor (one column); with true, `floors` histories with independent phases (one generator
+/// seeded with `seed`, floors drawn in order bottom to top).
+WindLoad GenerateKaimalLoad(const KaimalParams& kaimal, const SpectralParams& spectral,
+                            const LoadParams& load, double dt_s, std::uint64_t seed, int floors,
+                            bool independent_floors);
+
+/// Reads a wind load CSV: header `t_s` then one force column (applied to every floor) or
+/// `floors` columns (bottom to top), newtons; t_s uniform with step dt_s (relative 1e-6),
+/// starting at 0. Throws InputError naming the file, the line, the column and the value: bad
+/// header, non-numeric or non-finite value, wrong column count, non-uniform or mismatched step.
+WindLoad ReadWindCsv(const std::filesystem::path& path, int floors, double dt_s);
+
+/// Writes a load as CSV (header `t_s,f1_n,...`) for `steps` steps. Throws on I/O failure.
+void WriteWindCsv(const std::filesystem::path& path, const WindLoad& load, std::int64_t steps,
+                  int floors);
+
+}  // namespace amdtdc::wind
