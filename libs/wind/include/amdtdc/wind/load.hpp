@@ -41,8 +41,23 @@ class WindLoad {
     std::int64_t r = periodic_ ? k % rows_ : k;
     return values_.data() + r * columns_;
   }
-  /// Force on floor `floor` (0-based) at step k.
+  /// Force on floor `floor` (0-based) at step k, without the onset ramp.
   double At(std::int64_t k, int floor) const { return Row(k)[columns_ == 1 ? 0 : floor]; }
+
+  /// Raised-cosine onset over the first `steps` steps: the load is scaled by
+  /// ½(1 − cos(π k / steps)) for k < steps, so that a run from rest does not start with a jump
+  /// of the wind force at t = 0. 0 (the default) applies the load as it is.
+  void set_ramp_steps(std::int64_t steps) { ramp_steps_ = steps > 0 ? steps : 0; }
+  std::int64_t ramp_steps() const { return ramp_steps_; }
+  /// The forces at step k with the onset ramp: Row(k) itself once the ramp is over, otherwise
+  /// `buffer` (columns() values) filled with the scaled row.
+  const double* RampedRow(std::int64_t k, double* buffer) const {
+    const double* row = Row(k);
+    if (k >= ramp_steps_) return row;
+    const double scale = RampScale(k);
+    for (int c = 0; c < columns_; ++c) buffer[c] = scale * row[c];
+    return buffer;
+  }
 
  private:
   std::vector<double> values_;
@@ -50,6 +65,8 @@ class WindLoad {
   std::int64_t rows_ = 0;
   bool periodic_ = true;
   double dt_s_ = 0.0;
+  std::int64_t ramp_steps_ = 0;
+  double RampScale(std::int64_t k) const;
 };
 
 /// Kaimal + spectral representation wind load at the control period, one full period of the
@@ -66,7 +83,8 @@ WindLoad GenerateKaimalLoad(const KaimalParams& kaimal, const SpectralParams& sp
 /// header, non-numeric or non-finite value, wrong column count, non-uniform or mismatched step.
 WindLoad ReadWindCsv(const std::filesystem::path& path, int floors, double dt_s);
 
-/// Writes a load as CSV (header `t_s,f1_n,...`) for `steps` steps. Throws on I/O failure.
+/// Writes a load, with its onset ramp, as CSV (header `t_s,f1_n,...`) for `steps` steps.
+/// Throws on I/O failure.
 void WriteWindCsv(const std::filesystem::path& path, const WindLoad& load, std::int64_t steps,
                   int floors);
 

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs every Debian package amdtdc needs (only those missing; safe to run again) and builds
+# Release into build/ (executables in build/bin/). Extra CMake flags: AMDTDC_CMAKE_ARGS.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libyaml-cpp-dev libcli11-dev
+  gnuplot-nox
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo=""
+  [[ $(id -u) -eq 0 ]] || sudo="sudo"
+  echo "setup: installing ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+werror=OFF
+[[ "${CI:-}" == "true" ]] && werror=ON
+# shellcheck disable=SC2086
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DAMDTDC_WERROR="$werror" \
+  ${AMDTDC_CMAKE_ARGS:-} >/dev/null
+cmake --build build -j"$(nproc)"

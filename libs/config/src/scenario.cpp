@@ -1,0 +1,473 @@
+#include "amdtdc/config/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "amdtdc/common/error.hpp"
+
+namespace amdtdc::config {
+namespace {
+
+const char* const kSections[] = {"building", "wind", "controller", "actuator", "sim"};
+const char* const kGainKeys[] = {"controller.bhat", "controller.bhat_over_b",
+                                 "controller.assumed_top_mass_kg"};
+
+struct Entry {
+  YAML::Node node;
+  Location where;
+};
+using Entries = std::map<std::string, Entry>;
+
+std::string Num(double v) {
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  char buf[32];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, p);
+}
+
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string Suggest(const std::string& key) {
+  std::string best;
+  std::size_t best_d = 1000;
+  for (const KeyInfo& k : KnownKeys()) {
+    std::string known = k.key;
+    std::size_t d = EditDistance(key, known);
+    if (known.rfind(key, 0) == 0) d = std::min<std::size_t>(d, 1);  // a truncated key
+    if (d < best_d) {
+      best_d = d;
+      best = known;
+    }
+  }
+  if (best_d <= std::max<std::size_t>(3, key.size() / 4)) return " (did you mean '" + best + "'?)";
+  return " (see docs/scenario.md for the known keys)";
+}
+
+bool IsKnown(const std::string& key) {
+  for (const KeyInfo& k : KnownKeys()) {
+    if (key == k.key) return true;
+  }
+  return false;
+}
+
+Location LocOf(const std::string& file, const YAML::Node& node) {
+  return Location{file, node.Mark().line >= 0 ? node.Mark().line + 1 : 0};
+}
+
+[[noreturn]] void Fail(const Location& where, const std::string& message) {
+  throw InputError(where.Prefix() + message);
+}
+
+std::string ScalarText(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+Entries Flatten(const std::string& file, const YAML::Node& root) {
+  Entries entries;
+  if (!root || root.IsNull()) return entries;
+  if (!root.IsMap()) {
+    Fail(LocOf(file, root), "the scenario must be a mapping of sections (building, wind, ...)");
+  }
+  for (const auto& section : root) {
+    const std::string name = section.first.as<std::string>();
+    Location where = LocOf(file, section.first);
+    if (std::find(std::begin(kSections), std::end(kSections), name) == std::end(kSections)) {
+      Fail(where, "unknown section '" + name +
+                      "': expected building, wind, controller, actuator or sim");
+    }
+    if (section.second.IsNull()) continue;
+    if (!section.second.IsMap()) Fail(where, name + ": expected a mapping of keys");
+    for (const auto& item : section.second) {
+      const std::string key = name + "." + item.first.as<std::string>();
+      Location key_where = LocOf(file, item.first);
+      if (!IsKnown(key)) Fail(key_where, "unknown key '" + key + "'" + Suggest(key));
+      entries[key] = Entry{item.second, key_where};
+    }
+  }
+  return entries;
+}
+
+class Reader {
+ public:
+  explicit Reader(const Entries& e) : entries_(e) {}
+
+  bool Has(const std::string& key) const { return entries_.count(key) != 0; }
+  const Location& Where(const std::string& key) const { return entries_.at(key).where; }
+
+  double Number(const std::string& key, double fallback, const char* expect) const {
+    auto it = entries_.find(key);
+    if (it == entries_.end()) return fallback;
+    return ToNumber(it->second.node, key, it->second.where, expect);
+  }
+
+  std::vector<double> List(const std::string& key, const char* expect) const {
+    auto it = entries_.find(key);
+    if (it == entries_.end()) return {};
+    const Entry& e = it->second;
+    if (!e.node.IsSequence()) {
+      Fail(e.where, key + " = " + ScalarText(e.node) + ": expected a list of numbers (" + expect +
+                        "), e.g. [1, 2, 3]");
+    }
+    std::vector<double> out;
+    for (std::size_t i = 0; i < e.node.size(); ++i) {
+      const YAML::Node& n = e.node[i];
+      Location where = e.where.file == "--set" ? e.where : LocOf(e.where.file, n);
+      out.push_back(ToNumber(n, key + "[" + std::to_string(i) + "]", where, expect));
+    }
+    if (out.empty()) Fail(e.where, key + " is empty: expected a list of numbers (" + expect + ")");
+    return out;
+  }
+
+  std::string Text(const std::string& key, const std::string& fallback) const {
+    auto it = entries_.find(key);
+    if (it == entries_.end()) return fallback;
+    if (!it->second.node.IsScalar()) {
+      Fail(it->second.where, key + " = " + ScalarText(it->second.node) + ": expected a string");
+    }
+    return it->second.node.Scalar();
+  }
+
+  std::string Choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& options) const {
+    std::string v = Text(key, fallback);
+    if (std::find(options.begin(), options.end(), v) == options.end()) {
+      std::string list;
+      for (std::size_t i = 0; i < options.size(); ++i) {
+        list += (i ? (i + 1 == options.size() ? " or " : ", ") : "") + options[i];
+      }
+      Fail(Where(key), key + " = '" + v + "': expected " + list);
+    }
+    return v;
+  }
+
+  long long Integer(const std::string& key, long long fallback, long long min,
+                    const char* expect) const {
+    auto it = entries_.find(key);
+    if (it == entries_.end()) return fallback;
+    double v = ToNumber(it->second.node, key, it->second.where, expect);
+    if (v != std::floor(v) || v < static_cast<double>(min) || v > 9.0e15) {
+      Fail(it->second.where, key + " = " + it->second.node.Scalar() + ": expected a whole number >= " +
+                                 std::to_string(min) + " (" + expect + ")");
+    }
+    return static_cast<long long>(v);
+  }
+
+ private:
+  static double ToNumber(const YAML::Node& n, const std::string& key, const Location& where,
+                         const char* expect) {
+    if (!n.IsScalar()) {
+      Fail(where, key + " = " + ScalarText(n) + ": expected a number (" + expect + ")");
+    }
+    double v = 0.0;
+    if (!YAML::convert<double>::decode(n, v) || std::isnan(v)) {
+      Fail(where, key + " = '" + n.Scalar() + "': expected a number (" + expect + ")");
+    }
+    return v;
+  }
+  const Entries& entries_;
+};
+
+void RequirePositive(const Location& where, const std::string& key, double v, bool allow_inf) {
+  if (!(v > 0.0) || (!allow_inf && std::isinf(v))) {
+    Fail(where, key + " = " + Num(v) + ": must be a finite number > 0");
+  }
+}
+
+void RequirePositiveList(const Reader& r, const std::string& key, const std::vector<double>& v,
+                         const Entries& entries) {
+  const Entry& e = entries.at(key);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!(v[i] > 0.0) || std::isinf(v[i])) {
+      Location where = e.where.file == "--set" ? e.where : LocOf(e.where.file, e.node[i]);
+      Fail(where, key + "[" + std::to_string(i) + "] = " + Num(v[i]) + ": must be > 0");
+    }
+  }
+  (void)r;
+}
+
+std::filesystem::path ResolvePath(const Location& where, const std::string& value,
+                                  const std::filesystem::path& scenario_file) {
+  std::filesystem::path p(value);
+  if (p.is_relative() && where.file != "--set") p = scenario_file.parent_path() / p;
+  return p.lexically_normal();
+}
+
+void ReadBuilding(const Reader& r, const Entries& e, const std::filesystem::path& file,
+                  BuildingConfig& b) {
+  const bool shear = r.Has("building.floor_mass_kg") || r.Has("building.story_stiffness_n_per_m");
+  const bool matrices =
+      r.Has("building.mass_matrix_csv") || r.Has("building.stiffness_matrix_csv");
+  const Location top{file.string(), 0};
+  const char* how =
+      "give building.floor_mass_kg and building.story_stiffness_n_per_m (shear building), or "
+      "building.mass_matrix_csv and building.stiffness_matrix_csv (general building)";
+  if (shear == matrices) {
+    const char* matrix_key = r.Has("building.mass_matrix_csv") ? "building.mass_matrix_csv"
+                                                              : "building.stiffness_matrix_csv";
+    Fail(shear ? r.Where(matrix_key) : top,
+         std::string(shear ? "building: both a shear building and matrices are given: "
+                           : "building: no building is given: ") +
+             how);
+  }
+  if (shear) {
+    for (const char* key : {"building.floor_mass_kg", "building.story_stiffness_n_per_m"}) {
+      if (!r.Has(key)) Fail(top, std::string("building: ") + key + " is missing: " + how);
+    }
+    b.floor_mass_kg = r.List("building.floor_mass_kg", "kg, bottom floor first");
+    b.story_stiffness_n_per_m =
+        r.List("building.story_stiffness_n_per_m", "N/m, bottom story first");
+    RequirePositiveList(r, "building.floor_mass_kg", b.floor_mass_kg, e);
+    RequirePositiveList(r, "building.story_stiffness_n_per_m", b.story_stiffness_n_per_m, e);
+    if (b.story_stiffness_n_per_m.size() != b.floor_mass_kg.size()) {
+      Fail(r.Where("building.story_stiffness_n_per_m"),
+           "building.story_stiffness_n_per_m has " +
+               std::to_string(b.story_stiffness_n_per_m.size()) + " entries: expected " +
+               std::to_string(b.floor_mass_kg.size()) +
+               " (one per story, as many as building.floor_mass_kg)");
+    }
+  } else {
+    for (const char* key : {"building.mass_matrix_csv", "building.stiffness_matrix_csv"}) {
+      if (!r.Has(key)) Fail(top, std::string("building: ") + key + " is missing: " + how);
+    }
+    b.mass_matrix_csv = ResolvePath(r.Where("building.mass_matrix_csv"),
+                                    r.Text("building.mass_matrix_csv", ""), file);
+    b.stiffness_matrix_csv = ResolvePath(r.Where("building.stiffness_matrix_csv"),
+                                         r.Text("building.stiffness_matrix_csv", ""), file);
+  }
+
+  const bool ratios = r.Has("building.damping_ratios");
+  const bool rayleigh = r.Has("building.rayleigh_alpha_per_s") || r.Has("building.rayleigh_beta_s");
+  if (ratios == rayleigh) {
+    Fail(ratios ? r.Where("building.damping_ratios") : top,
+         std::string("building: ") + (ratios ? "both damping forms are given: " : "no damping is given: ") +
+             "give building.damping_ratios (one per mode) or building.rayleigh_alpha_per_s and/or "
+             "building.rayleigh_beta_s");
+  }
+  if (ratios) {
+    b.damping.kind = model::DampingSpec::Kind::kModalRatios;
+    b.damping.modal_ratios = r.List("building.damping_ratios", "fraction of critical, per mode");
+    const Entry& d = e.at("building.damping_ratios");
+    for (std::size_t i = 0; i < b.damping.modal_ratios.size(); ++i) {
+      double v = b.damping.modal_ratios[i];
+      if (!(v > 0.0 && v < 1.0)) {
+        Location where = d.where.file == "--set" ? d.where : LocOf(d.where.file, d.node[i]);
+        Fail(where, "building.damping_ratios[" + std::to_string(i) + "] = " + Num(v) +
+                        ": must be in (0, 1) (a fraction of critical: 2 % is 0.02)");
+      }
+    }
+    if (b.is_shear() && b.damping.modal_ratios.size() != b.floor_mass_kg.size()) {
+      Fail(r.Where("building.damping_ratios"),
+           "building.damping_ratios has " + std::to_string(b.damping.modal_ratios.size()) +
+               " entries: expected " + std::to_string(b.floor_mass_kg.size()) +
+               " (one per mode, as many as building.floor_mass_kg)");
+    }
+  } else {
+    b.damping.kind = model::DampingSpec::Kind::kRayleigh;
+    b.damping.rayleigh_alpha_per_s = r.Number("building.rayleigh_alpha_per_s", 0.0, "1/s");
+    b.damping.rayleigh_beta_s = r.Number("building.rayleigh_beta_s", 0.0, "s");
+    for (const char* key : {"building.rayleigh_alpha_per_s", "building.rayleigh_beta_s"}) {
+      double v = r.Number(key, 0.0, "");
+      if (r.Has(key) && (v < 0.0 || std::isinf(v))) {
+        Fail(r.Where(key), std::string(key) + " = " + Num(v) + ": must be a finite number >= 0");
+      }
+    }
+    if (b.damping.rayleigh_alpha_per_s == 0.0 && b.damping.rayleigh_beta_s == 0.0) {
+      Fail(r.Where(r.Has("building.rayleigh_alpha_per_s") ? "building.rayleigh_alpha_per_s"
+                                                          : "building.rayleigh_beta_s"),
+           "building: Rayleigh damping with alpha = beta = 0 is undamped: give a positive "
+           "building.rayleigh_alpha_per_s or building.rayleigh_beta_s");
+    }
+  }
+}
+
+void ReadWind(const Reader& r, const std::filesystem::path& file, WindConfig& w) {
+  w.source = r.Choice("wind.source", "kaimal", {"kaimal", "csv"}) == "csv"
+                 ? WindConfig::Source::kCsv
+                 : WindConfig::Source::kKaimal;
+  if (w.source == WindConfig::Source::kCsv) {
+    if (!r.Has("wind.csv")) {
+      Fail(r.Where("wind.source"), "wind.source = csv but wind.csv is missing: give the path of "
+                                   "the wind load file (relative to the scenario file)");
+    }
+    w.csv_location = r.Where("wind.csv");
+    w.csv = ResolvePath(w.csv_location, r.Text("wind.csv", ""), file);
+  } else if (r.Has("wind.csv")) {
+    Fail(r.Where("wind.csv"), "wind.csv is set but wind.source is kaimal: set wind.source: csv "
+                              "to use the file, or remove wind.csv");
+  }
+  w.seed = static_cast<std::uint64_t>(r.Integer("wind.seed", 1, 0, "random seed"));
+  w.independent_floors =
+      r.Choice("wind.floors", "same", {"same", "independent"}) == "independent";
+  struct Pos {
+    const char* key;
+    double* target;
+    const char* unit;
+  };
+  const Pos positives[] = {
+      {"wind.shear_velocity_mps", &w.kaimal.shear_velocity_mps, "m/s"},
+      {"wind.mean_speed_mps", &w.kaimal.mean_speed_mps, "m/s"},
+      {"wind.height_m", &w.kaimal.height_m, "m"},
+      {"wind.period_s", &w.spectral.period_s, "s"},
+      {"wind.air_density_kg_m3", &w.load.air_density_kg_m3, "kg/m^3"},
+      {"wind.force_coefficient", &w.load.force_coefficient, "dimensionless"},
+      {"wind.area_m2", &w.load.area_m2, "m^2"},
+  };
+  for (const Pos& p : positives) {
+    *p.target = r.Number(p.key, *p.target, p.unit);
+    if (r.Has(p.key)) RequirePositive(r.Where(p.key), p.key, *p.target, false);
+  }
+  w.ramp_s = r.Number("wind.ramp_s", w.source == WindConfig::Source::kCsv ? 0.0 : 10.0, "s");
+  if (r.Has("wind.ramp_s") && (w.ramp_s < 0.0 || std::isinf(w.ramp_s))) {
+    Fail(r.Where("wind.ramp_s"), "wind.ramp_s = " + Num(w.ramp_s) +
+                                     ": must be a finite number >= 0 (0: no onset ramp)");
+  }
+  w.spectral.n_frequencies = static_cast<int>(
+      r.Integer("wind.n_frequencies", w.spectral.n_frequencies, 1, "count of frequencies"));
+}
+
+void ReadController(const Reader& r, ControllerConfig& c) {
+  int given = 0;
+  for (const char* key : kGainKeys) {
+    if (!r.Has(key)) continue;
+    ++given;
+    const std::string k = key;
+    c.gain.kind = k == "controller.bhat"        ? GainConfig::Kind::kBhat
+                  : k == "controller.bhat_over_b" ? GainConfig::Kind::kRatio
+                                                  : GainConfig::Kind::kAssumedTopMass;
+    c.gain.value = r.Number(key, 0.0, k == "controller.bhat" ? "1/kg"
+                                      : k == "controller.bhat_over_b" ? "ratio"
+                                                                      : "kg");
+    c.gain.location = r.Where(key);
+    RequirePositive(c.gain.location, key, c.gain.value, false);
+  }
+  if (given > 1) {
+    Fail(c.gain.location, "controller: give only one of controller.bhat, "
+                          "controller.bhat_over_b and controller.assumed_top_mass_kg");
+  }
+  c.ref_freq_hz = r.Number("controller.ref_freq_hz", c.ref_freq_hz, "Hz");
+  if (r.Has("controller.ref_freq_hz")) {
+    RequirePositive(r.Where("controller.ref_freq_hz"), "controller.ref_freq_hz", c.ref_freq_hz,
+                    false);
+  }
+  c.ref_damping = r.Number("controller.ref_damping", c.ref_damping, "fraction of critical");
+  if (r.Has("controller.ref_damping")) {
+    RequirePositive(r.Where("controller.ref_damping"), "controller.ref_damping", c.ref_damping,
+                    false);
+  }
+  c.tde = r.Choice("controller.tde", "aligned", {"aligned", "paper"}) == "paper"
+              ? control::TdeMode::kPaper
+              : control::TdeMode::kAligned;
+}
+
+void ReadSim(const Reader& r, const Scenario& s, SimConfig& sim, ActuatorConfig& act) {
+  act.force_limit_n = r.Number("actuator.force_limit_n", act.force_limit_n, "N, .inf for none");
+  if (r.Has("actuator.force_limit_n")) {
+    RequirePositive(r.Where("actuator.force_limit_n"), "actuator.force_limit_n", act.force_limit_n,
+                    true);
+  }
+  sim.dt_s = r.Number("sim.dt_s", sim.dt_s, "s");
+  if (r.Has("sim.dt_s")) RequirePositive(r.Where("sim.dt_s"), "sim.dt_s", sim.dt_s, false);
+  sim.duration_s = r.Number("sim.duration_s", sim.duration_s, "s");
+  if (r.Has("sim.duration_s")) {
+    RequirePositive(r.Where("sim.duration_s"), "sim.duration_s", sim.duration_s, false);
+  }
+  if (sim.steps() < 1) {
+    Fail(r.Has("sim.duration_s") ? r.Where("sim.duration_s") : Location{s.file.string(), 0},
+         "sim.duration_s = " + Num(sim.duration_s) + " is shorter than one control period " +
+             "sim.dt_s = " + Num(sim.dt_s) + ": make it at least one period");
+  }
+  sim.actuation_delay_steps = static_cast<int>(
+      r.Integer("sim.actuation_delay_steps", 0, 0, "control periods, 0 = acts at once"));
+  if (sim.actuation_delay_steps > 1000) {
+    Fail(r.Where("sim.actuation_delay_steps"),
+         "sim.actuation_delay_steps = " + std::to_string(sim.actuation_delay_steps) +
+             ": must be <= 1000 periods");
+  }
+  sim.divergence_factor = r.Number("sim.divergence_factor", sim.divergence_factor, "ratio");
+  if (r.Has("sim.divergence_factor") &&
+      (!(sim.divergence_factor > 1.0) || std::isinf(sim.divergence_factor))) {
+    Fail(r.Where("sim.divergence_factor"),
+         "sim.divergence_factor = " + Num(sim.divergence_factor) + ": must be a finite number > 1");
+  }
+  sim.output_every =
+      static_cast<int>(r.Integer("sim.output_every", sim.output_every, 1, "steps"));
+}
+
+}  // namespace
+
+std::string Location::Prefix() const {
+  if (file == "--set") return "--set: ";
+  return Where(file, line);
+}
+
+std::int64_t SimConfig::steps() const {
+  return static_cast<std::int64_t>(std::floor(duration_s / dt_s + 1e-9));
+}
+
+Override ParseOverride(const std::string& text) {
+  auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError("--set " + text + ": expected key=value, e.g. --set controller.bhat_over_b=1");
+  }
+  return Override{text.substr(0, eq), text.substr(eq + 1)};
+}
+
+Scenario LoadScenario(const std::filesystem::path& file, const std::vector<Override>& overrides) {
+  const std::string name = file.string();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(name);
+  } catch (const YAML::BadFile&) {
+    throw InputError(name + ": cannot open scenario file for reading");
+  } catch (const YAML::ParserException& e) {
+    throw InputError(Where(name, e.mark.line + 1) + "YAML syntax error: " + e.msg);
+  }
+  Entries entries = Flatten(name, root);
+
+  for (const Override& o : overrides) {
+    if (!IsKnown(o.key)) {
+      throw InputError("--set " + o.key + "=" + o.value + ": unknown key '" + o.key + "'" +
+                       Suggest(o.key));
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::ParserException& e) {
+      throw InputError("--set " + o.key + "=" + o.value + ": not a YAML value: " + e.msg);
+    }
+    if (std::find(std::begin(kGainKeys), std::end(kGainKeys), o.key) != std::end(kGainKeys)) {
+      for (const char* g : kGainKeys) entries.erase(g);
+    }
+    entries[o.key] = Entry{value, Location{"--set", 0}};
+  }
+
+  Scenario s;
+  s.file = file;
+  Reader r(entries);
+  ReadBuilding(r, entries, file, s.building);
+  ReadWind(r, file, s.wind);
+  ReadController(r, s.controller);
+  ReadSim(r, s, s.sim, s.actuator);
+  return s;
+}
+
+}  // namespace amdtdc::config

@@ -1,0 +1,15 @@
+add_library(amdtdc_sim
+  src/plant.cpp
+  src/setup.cpp
+  src/simulator.cpp
+  src/sweep.cpp
+  src/spectrum.cpp)
+add_library(amdtdc::sim ALIAS amdtdc_sim)
+target_include_directories(amdtdc_sim PUBLIC include)
+target_link_libraries(amdtdc_sim
+  PUBLIC amdtdc::config amdtdc::model amdtdc::wind amdtdc::control amdtdc::common
+         Eigen3::Eigen Threads::Threads)
+
+amdtdc_add_test(NAME sim_test LABEL unit
+  SOURCES tests/plant_test.cpp tests/simulator_test.cpp tests/spectrum_test.cpp
+  LIBS amdtdc::sim)

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "amdtdc/sim/setup.hpp"
+
+namespace amdtdc::sim {
+
+/// Peak and RMS figures of one run (over the steps actually run).
+struct RunMetrics {
+  bool stable = true;
+  std::int64_t steps = 0;             ///< steps run (fewer than asked if stopped)
+  double peak_top_accel_mps2 = 0.0;
+  double rms_top_accel_mps2 = 0.0;
+  double peak_top_disp_m = 0.0;
+  double peak_force_n = 0.0;          ///< applied force
+  double rms_force_n = 0.0;
+  double stopped_at_s = -1.0;         ///< time of the divergence stop, −1 if none
+  std::string stop_reason;            ///< why it stopped, empty if it ran to the end
+  std::int64_t rejected_commands = 0;
+};
+
+/// Time series of a run pair, every `every`-th step, plus the top-floor accelerations at every
+/// step (for spectra). Arrays of one run are filled by that run.
+struct Recording {
+  int every = 1;
+  struct Channel {
+    std::vector<double> top_accel_mps2;       ///< decimated
+    std::vector<double> top_disp_m;           ///< decimated
+    std::vector<double> force_command_n;      ///< decimated (controlled only)
+    std::vector<double> force_applied_n;      ///< decimated (controlled only)
+    std::vector<double> floor_disp_m;         ///< decimated, n per row
+    std::vector<double> floor_accel_mps2;     ///< decimated, n per row
+    std::vector<double> top_accel_full_mps2;  ///< every step
+  };
+  Channel controlled, uncontrolled;
+};
+
+/// Limits beyond which a controlled run counts as diverged.
+struct DivergenceLimits {
+  double accel_mps2 = 0.0;
+  double disp_m = 0.0;
+  static DivergenceLimits From(const RunMetrics& uncontrolled, double factor);
+};
+
+/// Runs the building with no control force under the setup's wind.
+RunMetrics RunUncontrolled(const SimSetup& setup, Recording::Channel* rec, int every);
+
+/// Runs the closed loop plant → sensor → TDC → actuator with the given TDC parameters.
+/// Stops at the first sample whose |top accel| or |top disp| exceeds the limits or is
+/// non-finite, and then reports stable = false; nothing non-finite is ever recorded.
+RunMetrics RunControlled(const SimSetup& setup, const control::TdcParams& tdc,
+                         const DivergenceLimits& limits, Recording::Channel* rec, int every);
+
+/// A controlled run and its uncontrolled twin under the same wind.
+struct PairResult {
+  RunMetrics controlled;
+  RunMetrics uncontrolled;
+  double normalized_peak_accel() const;
+  double normalized_rms_accel() const;
+};
+
+PairResult RunPair(const SimSetup& setup, Recording* rec);
+
+}  // namespace amdtdc::sim

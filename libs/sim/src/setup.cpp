@@ -1,0 +1,121 @@
+#include "amdtdc/sim/setup.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "amdtdc/common/csv.hpp"
+#include "amdtdc/common/error.hpp"
+
+namespace amdtdc::sim {
+namespace {
+
+std::string Num(double v) {
+  char buf[32];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
+  return std::string(buf, p);
+}
+
+Eigen::MatrixXd ReadMatrix(const std::filesystem::path& path, const char* key) {
+  std::vector<std::vector<double>> rows = ReadNumericCsvNoHeader(path);
+  const std::size_t n = rows.size();
+  if (rows.front().size() != n) {
+    throw InputError(path.string() + ": " + key + " has " + std::to_string(n) + " rows and " +
+                     std::to_string(rows.front().size()) +
+                     " columns: expected a square matrix (one row and column per floor)");
+  }
+  Eigen::MatrixXd m(n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) m(i, j) = rows[i][j];
+  }
+  return m;
+}
+
+model::Building MakeBuilding(const config::Scenario& s) {
+  const config::BuildingConfig& b = s.building;
+  if (b.is_shear()) {
+    return model::Building::Shear(b.floor_mass_kg, b.story_stiffness_n_per_m, b.damping);
+  }
+  Eigen::MatrixXd m = ReadMatrix(b.mass_matrix_csv, "building.mass_matrix_csv");
+  Eigen::MatrixXd k = ReadMatrix(b.stiffness_matrix_csv, "building.stiffness_matrix_csv");
+  if (m.rows() != k.rows()) {
+    throw InputError(b.stiffness_matrix_csv.string() + ": building.stiffness_matrix_csv is " +
+                     std::to_string(k.rows()) + "x" + std::to_string(k.rows()) + ": expected " +
+                     std::to_string(m.rows()) + "x" + std::to_string(m.rows()) +
+                     " like building.mass_matrix_csv");
+  }
+  if (b.damping.kind == model::DampingSpec::Kind::kModalRatios &&
+      static_cast<Eigen::Index>(b.damping.modal_ratios.size()) != m.rows()) {
+    throw InputError(Where(s.file.string(), 0) + "building.damping_ratios has " +
+                     std::to_string(b.damping.modal_ratios.size()) + " entries: expected " +
+                     std::to_string(m.rows()) + " (one per mode of " +
+                     b.mass_matrix_csv.string() + ")");
+  }
+  return model::Building::FromMatrices(m, k, b.damping);
+}
+
+wind::WindLoad MakeWind(const config::Scenario& s, int floors) {
+  const config::WindConfig& w = s.wind;
+  const auto ramp_steps = static_cast<std::int64_t>(std::llround(w.ramp_s / s.sim.dt_s));
+  if (w.source == config::WindConfig::Source::kKaimal) {
+    wind::WindLoad load = wind::GenerateKaimalLoad(w.kaimal, w.spectral, w.load, s.sim.dt_s,
+                                                   w.seed, floors, w.independent_floors);
+    load.set_ramp_steps(ramp_steps);
+    return load;
+  }
+  wind::WindLoad load = wind::ReadWindCsv(w.csv, floors, s.sim.dt_s);
+  load.set_ramp_steps(ramp_steps);
+  if (!load.Covers(s.sim.steps())) {
+    throw InputError(w.csv_location.Prefix() + "wind.csv: " + w.csv.string() + " has " +
+                     std::to_string(load.rows()) + " steps (" + Num(load.rows() * s.sim.dt_s) +
+                     " s) but sim.duration_s = " + Num(s.sim.duration_s) + " needs " +
+                     std::to_string(s.sim.steps()) +
+                     ": shorten sim.duration_s or give a longer file");
+  }
+  return load;
+}
+
+}  // namespace
+
+double ResolveBhat(const config::GainConfig& gain, double b_true_per_kg, int floors) {
+  switch (gain.kind) {
+    case config::GainConfig::Kind::kBhat: return gain.value;
+    case config::GainConfig::Kind::kRatio: return gain.value * b_true_per_kg;
+    case config::GainConfig::Kind::kAssumedTopMass: return floors / gain.value;
+  }
+  return gain.value;
+}
+
+void CheckStabilityBound(const config::GainConfig& gain, double bhat_per_kg,
+                         double b_true_per_kg) {
+  if (control::SatisfiesStabilityBound(bhat_per_kg, b_true_per_kg)) return;
+  const char* key = gain.kind == config::GainConfig::Kind::kBhat        ? "controller.bhat"
+                    : gain.kind == config::GainConfig::Kind::kRatio ? "controller.bhat_over_b"
+                                                                    : "controller.assumed_top_mass_kg";
+  throw InputError(gain.location.Prefix() + key + " = " + Num(gain.value) + " gives b̂ = " +
+                   Num(bhat_per_kg) + " 1/kg (b̂/b = " + Num(bhat_per_kg / b_true_per_kg) +
+                   "), at or below the stability bound b/2 = " + Num(0.5 * b_true_per_kg) +
+                   " 1/kg (Eq. 26): choose b̂/b > 0.5, or pass --allow-unstable for a "
+                   "stability study");
+}
+
+SimSetup BuildSetup(const config::Scenario& s, bool allow_unstable) {
+  model::Building building = MakeBuilding(s);
+  model::DiscreteModel discrete = model::DiscretizeZoh(building, s.sim.dt_s);
+  wind::WindLoad load = MakeWind(s, building.dofs());
+  const double b_true = building.modes().b_r;
+  control::TdcParams tdc{ResolveBhat(s.controller.gain, b_true, building.dofs()),
+                         s.controller.ref_freq_hz, s.controller.ref_damping, s.controller.tde};
+  if (!allow_unstable) CheckStabilityBound(s.controller.gain, tdc.bhat_per_kg, b_true);
+  return SimSetup{std::move(building),
+                  std::move(discrete),
+                  std::move(load),
+                  ActuatorParams{s.sim.actuation_delay_steps, s.actuator.force_limit_n},
+                  tdc,
+                  b_true,
+                  s.sim.steps(),
+                  s.sim.dt_s,
+                  s.sim.divergence_factor,
+                  s.sim.output_every};
+}
+
+}  // namespace amdtdc::sim

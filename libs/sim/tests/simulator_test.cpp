@@ -1,0 +1,166 @@
+#include "amdtdc/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "amdtdc/common/error.hpp"
+#include "amdtdc/sim/sweep.hpp"
+
+namespace amdtdc::sim {
+namespace {
+
+const std::filesystem::path kPreset =
+    std::filesystem::path(AMDTDC_SOURCE_DIR) / "deploy/scenarios/paper-5dof.yaml";
+
+SimSetup Preset(std::vector<config::Override> overrides = {}) {
+  return BuildSetup(config::LoadScenario(kPreset, overrides), /*allow_unstable=*/true);
+}
+
+PairResult RunRatio(const std::string& ratio, std::vector<config::Override> more = {}) {
+  more.push_back({"controller.bhat_over_b", ratio});
+  return RunPair(Preset(more), nullptr);
+}
+
+void ExpectFinite(const RunMetrics& m) {
+  EXPECT_TRUE(std::isfinite(m.peak_top_accel_mps2));
+  EXPECT_TRUE(std::isfinite(m.rms_top_accel_mps2));
+  EXPECT_TRUE(std::isfinite(m.peak_force_n));
+  EXPECT_TRUE(std::isfinite(m.rms_force_n));
+  EXPECT_TRUE(std::isfinite(m.peak_top_disp_m));
+}
+
+TEST(TdcClosedLoop, DivergesBelowHalfTrueGain) {
+  const PairResult r = RunRatio("0.49");
+  EXPECT_FALSE(r.controlled.stable);
+  // |1 − b/b̂| = 1.04: the error grows 4 % a step and crosses 100× the uncontrolled peak
+  // within the first seconds.
+  EXPECT_GT(r.controlled.stopped_at_s, 0.0);
+  EXPECT_LT(r.controlled.stopped_at_s, 60.0);
+  EXPECT_LT(r.controlled.steps, 600000);
+  ExpectFinite(r.controlled);
+}
+
+TEST(TdcClosedLoop, StaysBoundedJustAboveHalfTrueGainFor600s) {
+  const PairResult r = RunRatio("0.51");
+  EXPECT_TRUE(r.controlled.stable);
+  EXPECT_EQ(r.controlled.steps, 600000);
+  EXPECT_LT(r.controlled.peak_top_accel_mps2, r.uncontrolled.peak_top_accel_mps2);
+  ExpectFinite(r.controlled);
+}
+
+TEST(TdcClosedLoop, Fig5TrendIsMonotone) {
+  const SimSetup setup = Preset();
+  const SweepResult s = RunSweep(setup, LogSpace(0.51, 8000, 30), 0);
+  for (std::size_t i = 1; i < s.points.size(); ++i) {
+    const RunMetrics& a = s.points[i - 1].controlled;
+    const RunMetrics& b = s.points[i].controlled;
+    ASSERT_TRUE(a.stable && b.stable);
+    EXPECT_GT(b.peak_top_accel_mps2, a.peak_top_accel_mps2) << "at b̂/b = " << s.points[i].bhat_over_b;
+    EXPECT_LT(b.peak_force_n, a.peak_force_n) << "at b̂/b = " << s.points[i].bhat_over_b;
+  }
+  EXPECT_LT(s.points.front().controlled.peak_top_accel_mps2 / s.uncontrolled.peak_top_accel_mps2,
+            0.05);
+  EXPECT_GT(s.points.back().controlled.peak_top_accel_mps2 / s.uncontrolled.peak_top_accel_mps2,
+            0.8);
+}
+
+TEST(TdcClosedLoop, RatioFiveAlmostCompletelyMitigates) {
+  const PairResult r = RunRatio("5");
+  EXPECT_TRUE(r.controlled.stable);
+  EXPECT_LT(r.normalized_peak_accel(), 0.1);
+}
+
+class ActuationDelay : public ::testing::TestWithParam<int> {};
+
+TEST_P(ActuationDelay, AlignedEstimateStaysStableAtRatioOne) {
+  const PairResult r = RunRatio("1", {{"sim.actuation_delay_steps", std::to_string(GetParam())},
+                                      {"controller.tde", "aligned"}});
+  EXPECT_TRUE(r.controlled.stable);
+  EXPECT_LT(r.normalized_peak_accel(), 0.5);
+}
+
+TEST_P(ActuationDelay, PaperEstimateDivergesAtRatioOne) {
+  const PairResult r = RunRatio("1", {{"sim.actuation_delay_steps", std::to_string(GetParam())},
+                                      {"controller.tde", "paper"}});
+  EXPECT_FALSE(r.controlled.stable);
+  ExpectFinite(r.controlled);
+}
+
+INSTANTIATE_TEST_SUITE_P(OneAndTwoPeriods, ActuationDelay, ::testing::Values(1, 2));
+
+TEST(TdcClosedLoop, AlignedAndPaperAgreeWithoutDelay) {
+  const PairResult a = RunRatio("5", {{"controller.tde", "aligned"}});
+  const PairResult p = RunRatio("5", {{"controller.tde", "paper"}});
+  EXPECT_EQ(a.controlled.peak_top_accel_mps2, p.controlled.peak_top_accel_mps2);
+  EXPECT_EQ(a.controlled.peak_force_n, p.controlled.peak_force_n);
+}
+
+TEST(TdcClosedLoop, SaturatedAlignedLoopStaysStableAndWithinLimit) {
+  const PairResult r = RunRatio("1", {{"actuator.force_limit_n", "20000"}});
+  EXPECT_TRUE(r.controlled.stable);
+  EXPECT_LE(r.controlled.peak_force_n, 20000.0);
+  EXPECT_LT(r.normalized_peak_accel(), 1.0);
+}
+
+TEST(Simulator, SameSeedGivesSameBits) {
+  Recording a, b;
+  a.every = b.every = 7;
+  RunPair(Preset({{"sim.duration_s", "30"}}), &a);
+  RunPair(Preset({{"sim.duration_s", "30"}}), &b);
+  EXPECT_EQ(a.controlled.top_accel_full_mps2, b.controlled.top_accel_full_mps2);
+  EXPECT_EQ(a.controlled.force_applied_n, b.controlled.force_applied_n);
+  EXPECT_EQ(a.uncontrolled.floor_disp_m, b.uncontrolled.floor_disp_m);
+  Recording c;
+  RunPair(Preset({{"sim.duration_s", "30"}, {"wind.seed", "2"}}), &c);
+  EXPECT_NE(a.uncontrolled.top_accel_full_mps2, c.uncontrolled.top_accel_full_mps2);
+}
+
+TEST(Simulator, RecordsEveryNthSampleWithAllFloors) {
+  Recording rec;
+  rec.every = 10;
+  const PairResult r = RunPair(Preset({{"sim.duration_s", "2"}}), &rec);
+  EXPECT_EQ(r.controlled.steps, 2000);
+  EXPECT_EQ(rec.controlled.top_accel_full_mps2.size(), 2000u);
+  ASSERT_EQ(rec.controlled.top_accel_mps2.size(), 200u);
+  ASSERT_EQ(rec.controlled.floor_accel_mps2.size(), 200u * 5);
+  // The top floor's column of the all-floor record is the top-floor series.
+  for (std::size_t r = 1; r < 200; ++r) {
+    EXPECT_NEAR(rec.controlled.floor_accel_mps2[r * 5 + 4], rec.controlled.top_accel_mps2[r],
+                1e-12 * (1 + std::abs(rec.controlled.top_accel_mps2[r])));
+    EXPECT_EQ(rec.controlled.floor_disp_m[r * 5 + 4], rec.controlled.top_disp_m[r]);
+  }
+}
+
+TEST(DivergenceLimits, ScaleTheUncontrolledPeaks) {
+  RunMetrics u;
+  u.peak_top_accel_mps2 = 0.5;
+  u.peak_top_disp_m = 0.01;
+  const DivergenceLimits l = DivergenceLimits::From(u, 100);
+  EXPECT_DOUBLE_EQ(l.accel_mps2, 50.0);
+  EXPECT_DOUBLE_EQ(l.disp_m, 1.0);
+}
+
+TEST(BuildSetup, RefusesGainAtOrBelowTheBoundUnlessAllowed) {
+  const config::Scenario s = config::LoadScenario(kPreset, {{"controller.bhat_over_b", "0.5"}});
+  try {
+    BuildSetup(s, false);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--set: controller.bhat_over_b = 0.5 gives b̂ = 2.5e-05 1/kg (b̂/b = 0.5), at or "
+              "below the stability bound b/2 = 2.5e-05 1/kg (Eq. 26): choose b̂/b > 0.5, or pass "
+              "--allow-unstable for a stability study");
+  }
+  EXPECT_NO_THROW(BuildSetup(s, true));
+}
+
+TEST(BuildSetup, AssumedTopMassGivesEquation27Gain) {
+  const SimSetup s = Preset({{"controller.assumed_top_mass_kg", "20000"}});
+  EXPECT_NEAR(s.tdc.bhat_per_kg, 5.0 / 20000.0, 1e-18);
+  EXPECT_NEAR(s.tdc.bhat_per_kg / s.b_true_per_kg, 5.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace amdtdc::sim

@@ -1,0 +1,91 @@
+// amdtdc: the offline simulator and study tools.
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "amdtdc/common/error.hpp"
+#include "commands.hpp"
+
+namespace {
+
+void AddScenarioOptions(CLI::App* cmd, amdtdc::cli::ScenarioOptions& o, bool required = true) {
+  auto* opt = cmd->add_option("--config", o.config, "scenario file (YAML)");
+  if (required) opt->required();
+  cmd->add_option("--set", o.sets, "override a scenario key, e.g. --set controller.bhat_over_b=1")
+      ->allow_extra_args(false)
+      ->take_last();
+  cmd->add_flag("--allow-unstable", o.allow_unstable,
+                "allow b̂ ≤ b/2 (below the stability bound of Eq. 26) for stability studies");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto logger = spdlog::stderr_color_mt("amdtdc");
+  logger->set_pattern("[%n] %v");
+  spdlog::set_default_logger(logger);
+
+  CLI::App app{"amdtdc: active mass damper with Time Delay Control — offline simulator"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "amdtdc 0.1.0");
+
+  amdtdc::cli::SimulateOptions sim;
+  auto* simulate = app.add_subcommand(
+      "simulate", "run a scenario controlled and uncontrolled under the same wind");
+  AddScenarioOptions(simulate, sim.scenario);
+  simulate->add_option("--out", sim.out, "output folder")->required();
+  simulate->add_flag("!--no-figures", sim.figures, "skip the PNG figures");
+
+  amdtdc::cli::SweepOptions sw;
+  auto* sweep = app.add_subcommand("sweep", "sweep b̂/b (Fig. 5) on all cores");
+  AddScenarioOptions(sweep, sw.scenario);
+  sweep->add_option("--ratios", sw.ratios, "b̂/b values, e.g. 0.51,1,5");
+  sweep->add_option("--ratios-log", sw.ratios_log, "LO:HI:COUNT log-spaced, e.g. 0.51:8000:30");
+  sweep->add_option("--out", sw.out, "output folder")->required();
+  sweep->add_option("--threads", sw.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+
+  amdtdc::cli::ReproduceOptions rp;
+  auto* reproduce = app.add_subcommand(
+      "reproduce-paper", "Figs. 5, 6, 7 and report.md on the paper preset");
+  reproduce->add_option("--config", rp.config, "scenario (default deploy/scenarios/paper-5dof.yaml)");
+  reproduce->add_option("--out", rp.out, "output folder")->required();
+  reproduce->add_option("--threads", rp.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+
+  amdtdc::cli::WindOptions wo;
+  auto* wind = app.add_subcommand("wind", "export the scenario's wind load as CSV");
+  AddScenarioOptions(wind, wo.scenario);
+  wind->add_option("--out", wo.out, "output CSV file")->required();
+
+  amdtdc::cli::FitOptions fo;
+  auto* fit = app.add_subcommand(
+      "fit-building", "story stiffnesses that reproduce target frequencies for given masses");
+  fit->add_option("--masses-kg", fo.masses_kg, "floor masses, bottom first, e.g. 20000,20000");
+  fit->add_option("--config", fo.config, "take the floor masses from this scenario");
+  fit->add_option("--freqs-hz", fo.freqs_hz, "target natural frequencies, Hz")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*simulate) return amdtdc::cli::Simulate(sim);
+    if (*sweep) return amdtdc::cli::Sweep(sw);
+    if (*reproduce) return amdtdc::cli::ReproducePaper(rp);
+    if (*wind) return amdtdc::cli::ExportWind(wo);
+    if (*fit) return amdtdc::cli::FitBuilding(fo);
+  } catch (const amdtdc::InputError& e) {
+    std::fprintf(stderr, "amdtdc: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "amdtdc: failed: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
