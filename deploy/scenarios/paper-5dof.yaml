@@ -4,8 +4,10 @@
 # eight sets of story stiffnesses reproduce the five frequencies exactly (the inverse problem
 # of a spring-mass chain is not unique). They are listed by
 #   amdtdc fit-building --masses-kg 20000,20000,20000,20000,20000 --freqs-hz 0.52,1.73,2.95,3.68,5.38
-# Rule that chose the set below: no set has stiffnesses that fall from bottom to top, so the
-# set with the smallest spread max k / min k is taken (solution 2 of 8; residual 4e-16).
+# Rule that chose the set below: prefer stiffnesses that do not increase from bottom to top;
+# none of the eight does (Table 1's frequencies with five equal 20 t floors admit no such
+# building), so the set with the smallest spread max k / min k (4.84) is taken: solution 2 of 8,
+# max relative frequency error 4e-16. It stiffens towards the roof.
 building:
   floor_mass_kg: [20000, 20000, 20000, 20000, 20000]
   story_stiffness_n_per_m: [1939328.80295, 3055335.93875, 2990899.42473, 5090106.05652, 9391019.00296]
