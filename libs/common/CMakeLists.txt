@@ -2,7 +2,8 @@ add_library(amdtdc_common
   src/error.cpp
   src/csv.cpp
   src/json.cpp
-  src/progress.cpp)
+  src/progress.cpp
+  src/format.cpp)
 add_library(amdtdc::common ALIAS amdtdc_common)
 target_include_directories(amdtdc_common PUBLIC include)
 

@@ -2,17 +2,13 @@
 #include <cmath>
 #include <sstream>
 
+#include "amdtdc/common/format.hpp"
 #include "amdtdc/config/scenario.hpp"
 
 namespace amdtdc::config {
 namespace {
 
-std::string Num(double v) {
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  char buf[32];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, p);
-}
+std::string Num(double v) { return FormatYamlNumber(v); }
 
 std::string ListText(const std::vector<double>& v) {
   std::string out = "[";

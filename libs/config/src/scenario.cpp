@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "amdtdc/common/error.hpp"
+#include "amdtdc/common/format.hpp"
 
 namespace amdtdc::config {
 namespace {
@@ -23,12 +24,7 @@ struct Entry {
 };
 using Entries = std::map<std::string, Entry>;
 
-std::string Num(double v) {
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  char buf[32];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, p);
-}
+std::string Num(double v) { return FormatYamlNumber(v); }
 
 std::size_t EditDistance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);

@@ -5,15 +5,12 @@
 
 #include "amdtdc/common/csv.hpp"
 #include "amdtdc/common/error.hpp"
+#include "amdtdc/common/format.hpp"
 
 namespace amdtdc::sim {
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
-  return std::string(buf, p);
-}
+std::string Num(double v) { return FormatSignificant(v, 6); }
 
 Eigen::MatrixXd ReadMatrix(const std::filesystem::path& path, const char* key) {
   std::vector<std::vector<double>> rows = ReadNumericCsvNoHeader(path);

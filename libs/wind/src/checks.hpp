@@ -1,27 +1,19 @@
 #pragma once
 
-#include <charconv>
 #include <cmath>
 #include <string>
 #include <string_view>
 
 #include "amdtdc/common/error.hpp"
+#include "amdtdc/common/format.hpp"
 
 namespace amdtdc::wind::internal {
 
 /// Shortest text that reads back as `v`: for values the user typed, shown as typed.
-inline std::string Shortest(double v) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, ptr);
-}
+inline std::string Shortest(double v) { return FormatNumber(v); }
 
 /// Ten significant digits: for computed values (k·dt, ratios), hiding last-bit noise.
-inline std::string Sig(double v) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
-  return std::string(buf, ptr);
-}
+inline std::string Sig(double v) { return FormatSignificant(v, 10); }
 
 inline void RequirePositive(std::string_view key, double value) {
   if (!(std::isfinite(value) && value > 0.0)) {
