@@ -1,1 +1,21 @@
+add_library(amdtdc_service common/src/service.cpp)
+add_library(amdtdc::service ALIAS amdtdc_service)
+target_include_directories(amdtdc_service PUBLIC common/include)
+target_link_libraries(amdtdc_service
+  PUBLIC amdtdc::transport amdtdc::config amdtdc::common spdlog::spdlog
+  PRIVATE CLI11::CLI11)
+
+# amdtdc_add_service(NAME name SOURCES ...): one executable amdtdc-NAME per process.
+function(amdtdc_add_service)
+  cmake_parse_arguments(S "" "NAME" "SOURCES" ${ARGN})
+  add_executable(amdtdc-${S_NAME} ${S_SOURCES})
+  target_link_libraries(amdtdc-${S_NAME} PRIVATE amdtdc::service amdtdc::sim amdtdc::alloc_counter)
+endfunction()
+
+amdtdc_add_service(NAME plant SOURCES plant/main.cpp plant/plant_service.cpp plant/record.cpp)
+amdtdc_add_service(NAME sensor SOURCES sensor/main.cpp)
+amdtdc_add_service(NAME controller SOURCES controller/main.cpp)
+amdtdc_add_service(NAME wind SOURCES wind/main.cpp)
+amdtdc_add_service(NAME supervisor SOURCES supervisor/main.cpp)
+
 add_subdirectory(cli)

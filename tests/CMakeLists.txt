@@ -1,5 +1,21 @@
-# Tests across processes: the amdtdc executable run as a user runs it.
+# Tests across processes: the amdtdc executables run as a user runs them.
 amdtdc_add_test(NAME cli_test LABEL integration
   SOURCES cli_test.cpp preset_test.cpp
   LIBS amdtdc::sim amdtdc::common)
 add_dependencies(cli_test amdtdc)
+
+set(AMDTDC_SERVICES amdtdc amdtdc-wind amdtdc-plant amdtdc-sensor amdtdc-controller
+    amdtdc-supervisor)
+
+amdtdc_add_test(NAME distributed_test LABEL integration
+  SOURCES distributed_test.cpp
+  LIBS amdtdc::common)
+add_dependencies(distributed_test ${AMDTDC_SERVICES})
+
+# Timing tests run alone: other tests on the two cores would make the wall clock lie.
+add_executable(amdtdc-deadline-probe deadline_probe.cpp)
+target_link_libraries(amdtdc-deadline-probe PRIVATE amdtdc::transport amdtdc::common)
+amdtdc_add_test(NAME timing_test LABEL timing SERIAL
+  SOURCES realtime_test.cpp deadline_test.cpp
+  LIBS amdtdc::service amdtdc::transport amdtdc::common)
+add_dependencies(timing_test ${AMDTDC_SERVICES} amdtdc-deadline-probe)

@@ -47,7 +47,20 @@ struct FitOptions {
   std::string freqs_hz;
 };
 
+struct LaunchOptions {
+  ScenarioOptions scenario;
+  std::string mode = "realtime";
+  double duration_s = 60.0;
+  std::string out;
+  int domain = 0;
+  double discovery_timeout_s = 20.0;
+  bool figures = true;
+  std::vector<std::string> external;  ///< services started elsewhere (another host)
+};
+
 int Simulate(const SimulateOptions& o);
+/// Starts the five services as processes, runs them, writes the results (cmd_launch.cpp).
+int Launch(const LaunchOptions& o);
 int Sweep(const SweepOptions& o);
 int ReproducePaper(const ReproduceOptions& o);
 int ExportWind(const WindOptions& o);

@@ -61,6 +61,25 @@ int main(int argc, char** argv) {
   AddScenarioOptions(wind, wo.scenario);
   wind->add_option("--out", wo.out, "output CSV file")->required();
 
+  amdtdc::cli::LaunchOptions lo;
+  auto* launch = app.add_subcommand(
+      "launch", "run the distributed system: five Fast DDS services as separate processes");
+  AddScenarioOptions(launch, lo.scenario);
+  launch->add_option("--mode", lo.mode, "pacing: realtime (1 kHz wall clock) or lockstep")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  launch->add_option("--duration", lo.duration_s, "seconds of building time (default 60)")
+      ->check(CLI::PositiveNumber);
+  launch->add_option("--out", lo.out, "output folder")->required();
+  launch->add_option("--domain", lo.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  launch->add_option("--discovery-timeout", lo.discovery_timeout_s,
+                     "seconds to wait for every reader and writer to match (default 20)")
+      ->check(CLI::PositiveNumber);
+  launch->add_flag("!--no-figures", lo.figures, "skip the PNG figures");
+  launch->add_option("--external", lo.external,
+                     "a service started elsewhere (e.g. on another host): wait for it, do not "
+                     "start it (repeatable)")
+      ->check(CLI::IsMember({"wind", "plant", "sensor", "controller", "supervisor"}));
+
   amdtdc::cli::FitOptions fo;
   auto* fit = app.add_subcommand(
       "fit-building", "story stiffnesses that reproduce target frequencies for given masses");
@@ -76,6 +95,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate) return amdtdc::cli::Simulate(sim);
+    if (*launch) return amdtdc::cli::Launch(lo);
     if (*sweep) return amdtdc::cli::Sweep(sw);
     if (*reproduce) return amdtdc::cli::ReproducePaper(rp);
     if (*wind) return amdtdc::cli::ExportWind(wo);

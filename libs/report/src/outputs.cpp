@@ -32,7 +32,8 @@ void Metrics(JsonWriter& j, const char* name, const sim::RunMetrics& m, bool con
 
 void WriteSummaryJson(const std::filesystem::path& path, const sim::SimSetup& setup,
                       const sim::PairResult& r, double wall_time_s,
-                      const std::string& scenario_yaml) {
+                      const std::string& scenario_yaml,
+                      const std::function<void(JsonWriter&)>& extra) {
   JsonWriter j;
   j.BeginObject();
   j.Bool("stable", r.controlled.stable);
@@ -48,6 +49,7 @@ void WriteSummaryJson(const std::filesystem::path& path, const sim::SimSetup& se
   j.Number("normalized_rms_accel", r.normalized_rms_accel());
   j.Number("divergence_limit_accel_mps2",
            sim::DivergenceLimits::From(r.uncontrolled, setup.divergence_factor).accel_mps2);
+  if (extra) extra(j);
   j.String("scenario", scenario_yaml);
   j.EndObject();
   WriteFileAtomically(path, j.str());

@@ -43,26 +43,61 @@ void Plant::Step(PlantState& s, double command_n, const double* wind_row,
     s.pipeline[s.head] = command_n;
     s.head = (s.head + 1) % s.pipeline.size();
   }
-  if (!std::isfinite(force)) {
-    ++s.rejected_commands;
-    force = 0.0;
-  }
-  force = std::clamp(force, -actuator_.force_limit_n, actuator_.force_limit_n);
-
+  force = Limit(s, force);
   const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
   s.scratch.noalias() = model_.ad * s.z;
   s.scratch.noalias() += b_force_ * force;
   s.scratch.noalias() += b_wind_ * w;
   s.z.swap(s.scratch);
+  CompleteSample(s, force, wind_row, floor_accel);
+}
 
-  s.accel_top_mps2 = c_top_.dot(s.z) + d_top_force_ * force + d_top_wind_.dot(w);
-  s.applied_force_n = force;
+double Plant::Limit(PlantState& s, double command_n) const {
+  if (!std::isfinite(command_n)) {
+    ++s.rejected_commands;
+    return 0.0;
+  }
+  return std::clamp(command_n, -actuator_.force_limit_n, actuator_.force_limit_n);
+}
+
+void Plant::CompleteSample(PlantState& s, double force_n, const double* wind_row,
+                           Eigen::VectorXd* floor_accel) const {
+  const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
+  s.accel_top_mps2 = c_top_.dot(s.z) + d_top_force_ * force_n + d_top_wind_.dot(w);
+  s.applied_force_n = force_n;
   ++s.k;
   if (floor_accel) {
     floor_accel->noalias() = model_.ca * s.z;
-    floor_accel->noalias() += model_.da.col(0) * force;
+    floor_accel->noalias() += model_.da.col(0) * force_n;
     floor_accel->noalias() += d_wind_ * w;
   }
+}
+
+std::vector<Plant::PartialStep> Plant::MakePartialSteps(const model::Building& building,
+                                                        int resolution) const {
+  if (resolution < 1) throw std::invalid_argument("Plant: resolution must be >= 1");
+  std::vector<PartialStep> steps;
+  steps.reserve(static_cast<std::size_t>(resolution) + 1);
+  steps.push_back(PartialStep{Eigen::MatrixXd::Identity(2 * n_, 2 * n_),
+                              Eigen::VectorXd::Zero(2 * n_),
+                              Eigen::MatrixXd::Zero(2 * n_, b_wind_.cols())});
+  for (int i = 1; i <= resolution; ++i) {
+    const model::DiscreteModel part =
+        model::DiscretizeZoh(building, model_.dt_s * i / resolution);
+    const Eigen::MatrixXd bw = part.bd.rightCols(n_);
+    steps.push_back(PartialStep{part.ad, part.bd.col(0),
+                                wind_columns_ == 1 ? Eigen::MatrixXd(bw.rowwise().sum()) : bw});
+  }
+  return steps;
+}
+
+void Plant::AdvancePartial(PlantState& s, const PartialStep& step, double force_n,
+                           const double* wind_row) const {
+  const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
+  s.scratch.noalias() = step.ad * s.z;
+  s.scratch.noalias() += step.b_force * force_n;
+  s.scratch.noalias() += step.b_wind * w;
+  s.z.swap(s.scratch);
 }
 
 }  // namespace amdtdc::sim

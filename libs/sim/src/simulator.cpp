@@ -3,34 +3,29 @@
 #include <cmath>
 
 namespace amdtdc::sim {
+
+void MetricsAccumulator::Add(double top_accel_mps2, double top_disp_m, double applied_force_n) {
+  peak_accel_ = std::max(peak_accel_, std::abs(top_accel_mps2));
+  peak_disp_ = std::max(peak_disp_, std::abs(top_disp_m));
+  peak_force_ = std::max(peak_force_, std::abs(applied_force_n));
+  sum_accel2_ += top_accel_mps2 * top_accel_mps2;
+  sum_force2_ += applied_force_n * applied_force_n;
+  ++count_;
+}
+
+RunMetrics MetricsAccumulator::Finish() const {
+  RunMetrics m;
+  m.steps = count_;
+  const double n = count_ > 0 ? static_cast<double>(count_) : 1.0;
+  m.peak_top_accel_mps2 = peak_accel_;
+  m.rms_top_accel_mps2 = std::sqrt(sum_accel2_ / n);
+  m.peak_top_disp_m = peak_disp_;
+  m.peak_force_n = peak_force_;
+  m.rms_force_n = std::sqrt(sum_force2_ / n);
+  return m;
+}
+
 namespace {
-
-/// Running peak and sum of squares of the quantities a run reports.
-struct Accumulator {
-  double peak_accel = 0.0, sum_accel2 = 0.0, peak_disp = 0.0, peak_force = 0.0, sum_force2 = 0.0;
-  std::int64_t count = 0;
-
-  void Add(const PlantOutput& o) {
-    peak_accel = std::max(peak_accel, std::abs(o.accel_mps2));
-    peak_disp = std::max(peak_disp, std::abs(o.disp_m));
-    peak_force = std::max(peak_force, std::abs(o.applied_force_n));
-    sum_accel2 += o.accel_mps2 * o.accel_mps2;
-    sum_force2 += o.applied_force_n * o.applied_force_n;
-    ++count;
-  }
-
-  RunMetrics Finish() const {
-    RunMetrics m;
-    m.steps = count;
-    const double n = count > 0 ? static_cast<double>(count) : 1.0;
-    m.peak_top_accel_mps2 = peak_accel;
-    m.rms_top_accel_mps2 = std::sqrt(sum_accel2 / n);
-    m.peak_top_disp_m = peak_disp;
-    m.peak_force_n = peak_force;
-    m.rms_force_n = std::sqrt(sum_force2 / n);
-    return m;
-  }
-};
 
 void Reserve(Recording::Channel& c, std::int64_t steps, int every, int n) {
   const auto rows = static_cast<std::size_t>(steps / every + 1);
@@ -63,7 +58,7 @@ RunMetrics Run(const SimSetup& setup, const DivergenceLimits* limits, Recording:
   Eigen::VectorXd floor_accel = Eigen::VectorXd::Zero(n);
   std::vector<double> ramped(static_cast<std::size_t>(setup.wind.columns()));
   if (rec) Reserve(*rec, setup.steps, every, n);
-  Accumulator acc;
+  MetricsAccumulator acc;
   RunMetrics stop;
   for (std::int64_t k = 0; k < setup.steps; ++k) {
     const PlantOutput out = plant.Output(s);
@@ -79,7 +74,7 @@ RunMetrics Run(const SimSetup& setup, const DivergenceLimits* limits, Recording:
       }
     }
     const double command = command_for(out);
-    acc.Add(out);
+    acc.Add(out.accel_mps2, out.disp_m, out.applied_force_n);
     if (rec) {
       rec->top_accel_full_mps2.push_back(out.accel_mps2);
       if (k % every == 0) Record(*rec, s, out, command, floor_accel, n);

@@ -66,3 +66,45 @@ TEST(Plant, AccelerationSampleReflectsThePreviousPeriodsForce) {
 
 }  // namespace
 }  // namespace amdtdc::sim
+
+namespace amdtdc::sim {
+namespace {
+
+TEST(Plant, PartialStepsComposeToTheFullStep) {
+  // Splitting a period at 0.3 dt with the same force and wind equals one full step.
+  const model::Building b = TwoStory();
+  const model::DiscreteModel dm = model::DiscretizeZoh(b, 0.001);
+  const Plant plant(dm, ActuatorParams{}, 1);
+  const auto parts = plant.MakePartialSteps(b, 10);
+  PlantState full = plant.InitialState(), split = plant.InitialState();
+  const double wind = 500.0;
+  for (int k = 0; k < 50; ++k) {
+    plant.Step(full, 1000.0, &wind);
+    plant.AdvancePartial(split, parts[3], 1000.0, &wind);
+    plant.AdvancePartial(split, parts[7], 1000.0, &wind);
+    plant.CompleteSample(split, 1000.0, &wind);
+  }
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(split.z[i], full.z[i], 1e-12 * full.z.norm());
+  EXPECT_NEAR(split.accel_top_mps2, full.accel_top_mps2, 1e-12);
+  EXPECT_EQ(split.k, full.k);
+}
+
+TEST(Plant, ForceSwitchMidPeriodLiesBetweenOldAndNewForce) {
+  const model::Building b = TwoStory();
+  const model::DiscreteModel dm = model::DiscretizeZoh(b, 0.001);
+  const Plant plant(dm, ActuatorParams{}, 1);
+  const auto parts = plant.MakePartialSteps(b, 4);
+  const double wind = 0.0;
+  PlantState early = plant.InitialState(), late = plant.InitialState(),
+             mid = plant.InitialState();
+  plant.Step(early, 1000.0, &wind);
+  plant.Step(late, 0.0, &wind);
+  plant.AdvancePartial(mid, parts[2], 0.0, &wind);
+  plant.AdvancePartial(mid, parts[2], 1000.0, &wind);
+  plant.CompleteSample(mid, 1000.0, &wind);
+  EXPECT_GT(mid.z[3], late.z[3]);
+  EXPECT_LT(mid.z[3], early.z[3]);
+}
+
+}  // namespace
+}  // namespace amdtdc::sim

@@ -1,7 +1,10 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
+
+#include "amdtdc/common/json.hpp"
 
 #include "amdtdc/sim/simulator.hpp"
 #include "amdtdc/sim/sweep.hpp"
@@ -12,10 +15,12 @@ namespace amdtdc::report {
 /// controlled.{peak_top_accel_mps2, rms_top_accel_mps2, peak_force_n, rms_force_n,
 /// peak_top_disp_m}, uncontrolled.{peak_top_accel_mps2, rms_top_accel_mps2, peak_top_disp_m},
 /// normalized_peak_accel, normalized_rms_accel, plus divergence details and the effective
-/// scenario. Written atomically.
+/// scenario. `extra` may add keys of its own (e.g. the distributed run's loop statistics).
+/// Written atomically.
 void WriteSummaryJson(const std::filesystem::path& path, const sim::SimSetup& setup,
                       const sim::PairResult& result, double wall_time_s,
-                      const std::string& scenario_yaml);
+                      const std::string& scenario_yaml,
+                      const std::function<void(JsonWriter&)>& extra = {});
 
 /// timeseries.csv: t_s, top-floor accel controlled and uncontrolled, force command and applied
 /// force, top-floor displacement controlled and uncontrolled, then every floor's displacement

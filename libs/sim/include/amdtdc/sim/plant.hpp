@@ -60,6 +60,28 @@ class Plant {
   void Step(PlantState& s, double command_n, const double* wind_row,
             Eigen::VectorXd* floor_accel = nullptr) const;
 
+  /// Realtime pacing, where a command takes effect when it arrives: the transition over a
+  /// fraction i/R of the period, i = 0..R (exact ZOH at i·dt/R).
+  struct PartialStep {
+    Eigen::MatrixXd ad;
+    Eigen::VectorXd b_force;
+    Eigen::MatrixXd b_wind;
+  };
+  /// Builds the R + 1 partial steps of this plant's building at resolution R (e.g. 1000:
+  /// 1 µs at 1 ms). `building` must be the one `model` was discretised from.
+  std::vector<PartialStep> MakePartialSteps(const model::Building& building, int resolution) const;
+
+  /// Integrates part of a period with `force_n` (already limited) and the wind row held.
+  void AdvancePartial(PlantState& s, const PartialStep& step, double force_n,
+                      const double* wind_row) const;
+  /// Ends the period after AdvancePartial calls that covered it: takes the acceleration sample
+  /// with `force_n` acting, records it as the applied force, and advances k.
+  void CompleteSample(PlantState& s, double force_n, const double* wind_row,
+                      Eigen::VectorXd* floor_accel = nullptr) const;
+  /// The force the actuator applies for a command: clamped to the limit; a non-finite command
+  /// is rejected (counted in s.rejected_commands) and zero force acts instead.
+  double Limit(PlantState& s, double command_n) const;
+
   PlantOutput Output(const PlantState& s) const {
     return PlantOutput{s.k, s.z[n_ - 1], s.z[2 * n_ - 1], s.accel_top_mps2, s.applied_force_n};
   }

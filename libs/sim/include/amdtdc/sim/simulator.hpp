@@ -22,6 +22,18 @@ struct RunMetrics {
   std::int64_t rejected_commands = 0;
 };
 
+/// Running peaks and sums of squares of the quantities a run reports.
+class MetricsAccumulator {
+ public:
+  void Add(double top_accel_mps2, double top_disp_m, double applied_force_n);
+  RunMetrics Finish() const;
+
+ private:
+  double peak_accel_ = 0.0, sum_accel2_ = 0.0, peak_disp_ = 0.0, peak_force_ = 0.0,
+         sum_force2_ = 0.0;
+  std::int64_t count_ = 0;
+};
+
 /// Time series of a run pair, every `every`-th step, plus the top-floor accelerations at every
 /// step (for spectra). Arrays of one run are filled by that run.
 struct Recording {

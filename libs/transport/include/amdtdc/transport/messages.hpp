@@ -1,0 +1,152 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace amdtdc::transport {
+
+/// Core-side forms of the amdtdc topics (idl/*.idl). Plain values, no DDS: services work with
+/// these, libs/transport converts them to and from the generated IDL types at the boundary.
+/// Times `*_ns` are CLOCK_MONOTONIC nanoseconds of the host that wrote them (comparable
+/// between processes of one host). Sample numbers k count control periods from 0.
+
+/// Topic names.
+inline constexpr const char* kWindTopic = "amdtdc/wind";
+inline constexpr const char* kPlantOutputTopic = "amdtdc/plant_output";
+inline constexpr const char* kMeasurementTopic = "amdtdc/measurement";
+inline constexpr const char* kCommandTopic = "amdtdc/command";
+inline constexpr const char* kPlantStateTopic = "amdtdc/plant_state";
+inline constexpr const char* kHeartbeatTopic = "amdtdc/heartbeat";
+inline constexpr const char* kStatusTopic = "amdtdc/status";
+inline constexpr const char* kDirectiveTopic = "amdtdc/directive";
+
+/// A block of the wind load: forces on every floor for `count` consecutive steps from
+/// `first_k`. forces_n is row-major, `columns` values per step (1: the same on every floor).
+struct WindBlockMsg {
+  std::uint64_t first_k = 0;
+  std::uint32_t count = 0;
+  std::uint16_t columns = 1;
+  double dt_s = 0.0;
+  bool last = false;              ///< no block follows (a CSV load ended)
+  std::vector<double> forces_n;   ///< count × columns
+};
+
+/// The plant's outputs at sample k (what the sensors see): sim::PlantOutput plus timing.
+struct PlantOutputMsg {
+  std::uint64_t k = 0;
+  std::int64_t t_publish_ns = 0;  ///< when the plant published sample k
+  double disp_m = 0.0;            ///< top-floor displacement at t_k
+  double vel_mps = 0.0;           ///< top-floor velocity at t_k
+  double accel_mps2 = 0.0;        ///< top-floor acceleration sampled at t_k
+  double applied_force_n = 0.0;   ///< actuator force acting at the acceleration sample
+  double stroke_m = 0.0;          ///< AMD stroke (0 until the AMD hardware model exists)
+};
+
+/// The sensor's measurement of sample k: control::Measurement plus timing and quality.
+struct MeasurementMsg {
+  std::uint64_t k = 0;
+  std::int64_t t_plant_ns = 0;    ///< PlantOutputMsg::t_publish_ns, carried through
+  std::int64_t t_publish_ns = 0;  ///< when the sensor published it
+  double disp_m = 0.0;
+  double vel_mps = 0.0;
+  double accel_mps2 = 0.0;
+  double applied_force_n = 0.0;   ///< measured actuator force (load cell)
+  std::uint32_t quality = 0;      ///< 0 = good; bit flags for later sensor models
+};
+
+/// The controller's force command for sample k.
+struct CommandMsg {
+  std::uint64_t k = 0;
+  std::int64_t t_plant_ns = 0;    ///< carried through from the plant output
+  std::int64_t t_sensor_ns = 0;   ///< MeasurementMsg::t_publish_ns
+  std::int64_t t_publish_ns = 0;  ///< when the controller published it
+  double force_n = 0.0;
+  std::uint8_t mode = 0;          ///< 0 = normal control
+};
+
+/// Full plant state for dashboards, decimated.
+struct PlantStateMsg {
+  std::uint64_t k = 0;
+  double t_s = 0.0;
+  double applied_force_n = 0.0;
+  std::vector<double> disp_m;     ///< every floor, bottom first
+  std::vector<double> vel_mps;
+  std::vector<double> accel_mps2;
+};
+
+enum class ServiceState : std::uint8_t {
+  kStarting = 0,  ///< entities created, waiting for peers
+  kReady = 1,     ///< every reader and writer it needs has matched
+  kRunning = 2,
+  kFinished = 3,  ///< done (plant: every step run); waiting to be stopped
+  kFailed = 4,
+};
+
+/// Every service publishes one of these every 100 ms (keyed by service).
+struct HeartbeatMsg {
+  std::string service;            ///< "plant", "sensor", ...
+  std::uint32_t pid = 0;
+  std::uint64_t seq = 0;
+  std::int64_t t_ns = 0;
+  ServiceState state = ServiceState::kStarting;
+  std::string detail;             ///< e.g. what has not matched yet, or why it failed
+  std::uint64_t k = 0;            ///< last sample handled
+  std::uint64_t samples_in = 0;
+  std::uint64_t samples_out = 0;
+  std::uint64_t rejected = 0;     ///< malformed or invalid samples received
+  std::uint64_t late = 0;         ///< plant: commands that arrived after their period
+  std::uint64_t lost = 0;         ///< plant: commands that never arrived
+  std::uint64_t deadline_missed = 0;  ///< periods without a sample on the main input
+  std::uint64_t loop_allocations = 0;  ///< heap allocations in the steady-state loop
+  double latency_p50_us = 0.0;    ///< plant: output k published → command k received
+  double latency_p99_us = 0.0;
+  double latency_max_us = 0.0;
+  double top_accel_mps2 = 0.0;    ///< plant: last top-floor acceleration sample
+  double force_n = 0.0;           ///< plant: force acting now
+};
+
+/// Per-service health as the supervisor judges it.
+struct ServiceHealthMsg {
+  std::string service;
+  std::uint32_t pid = 0;
+  ServiceState state = ServiceState::kStarting;
+  bool alive = false;             ///< heartbeat seen within its timeout
+  double heartbeat_age_s = 0.0;
+  std::uint64_t k = 0;
+  std::uint64_t rejected = 0;
+  std::uint64_t deadline_missed = 0;
+};
+
+/// The supervisor's status (TRANSIENT_LOCAL: a late joiner gets the latest).
+struct StatusMsg {
+  std::int64_t t_ns = 0;
+  std::uint64_t seq = 0;
+  std::uint8_t mode = 0;          ///< supervisor mode (0 = STANDBY, 1 = ACTIVE ...)
+  std::uint64_t k = 0;
+  double t_s = 0.0;               ///< simulated time of the last plant sample
+  double top_accel_mps2 = 0.0;
+  double force_n = 0.0;
+  std::uint64_t late_commands = 0;
+  std::uint64_t lost_commands = 0;
+  std::uint64_t deadline_missed = 0;
+  double latency_p50_us = 0.0;    ///< plant output k published → command k received
+  double latency_p99_us = 0.0;
+  double latency_max_us = 0.0;
+  std::vector<ServiceHealthMsg> services;
+};
+
+enum class DirectiveKind : std::uint8_t {
+  kStart = 0,  ///< begin the loop (plant) / control (controller)
+  kStop = 1,   ///< finish and exit cleanly
+};
+
+/// Orders from the launcher or supervisor to services.
+struct DirectiveMsg {
+  std::uint64_t seq = 0;
+  std::int64_t t_ns = 0;
+  DirectiveKind kind = DirectiveKind::kStart;
+  std::string target;             ///< service name, or "*" for all
+};
+
+}  // namespace amdtdc::transport

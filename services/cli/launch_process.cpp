@@ -1,0 +1,122 @@
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <deque>
+#include <fstream>
+#include <thread>
+
+#include "amdtdc/common/error.hpp"
+#include "launch.hpp"
+
+namespace amdtdc::cli {
+namespace {
+
+std::string ExeDir() {
+  char exe[4096];
+  const ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (len <= 0) return ".";
+  exe[len] = '\0';
+  std::string path(exe);
+  return path.substr(0, path.rfind('/'));
+}
+
+}  // namespace
+
+ProcessGroup::~ProcessGroup() { StopAll(2000); }
+
+void ProcessGroup::Start(const std::string& name, const std::vector<std::string>& args,
+                         const std::string& log_file) {
+  const std::string exe = ExeDir() + "/amdtdc-" + name;
+  if (access(exe.c_str(), X_OK) != 0) {
+    throw std::runtime_error(exe + " not found: build it with deploy/setup.sh");
+  }
+  std::vector<std::string> argv_s = {exe};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start " + exe + ": fork failed");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);
+    const int fd = open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  children_.push_back(Child{name, pid, true, 0, 0, log_file});
+}
+
+const ProcessGroup::Child* ProcessGroup::Reap() {
+  const Child* first = nullptr;
+  for (Child& c : children_) {
+    if (!c.running) continue;
+    int status = 0;
+    if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+      c.running = false;
+      if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
+      if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
+      if (!first) first = &c;
+    }
+  }
+  return first;
+}
+
+bool ProcessGroup::WaitAll(int timeout_ms) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (true) {
+    Reap();
+    bool any = false;
+    for (const Child& c : children_) any |= c.running;
+    if (!any) return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+void ProcessGroup::StopAll(int grace_ms) {
+  for (const Child& c : children_) {
+    if (c.running) kill(c.pid, SIGTERM);
+  }
+  if (WaitAll(grace_ms)) return;
+  for (const Child& c : children_) {
+    if (c.running) kill(c.pid, SIGKILL);
+  }
+  WaitAll(1000);
+}
+
+double ProcessGroup::PeakResidentMb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1.0;
+}
+
+std::string Tail(const std::string& file, int lines) {
+  std::ifstream in(file);
+  std::deque<std::string> last;
+  std::string line;
+  while (std::getline(in, line)) {
+    last.push_back(line);
+    if (static_cast<int>(last.size()) > lines) last.pop_front();
+  }
+  std::string out;
+  for (const std::string& l : last) out += "    " + l + "\n";
+  return out;
+}
+
+}  // namespace amdtdc::cli

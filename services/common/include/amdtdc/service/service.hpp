@@ -1,0 +1,122 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "amdtdc/config/scenario.hpp"
+#include "amdtdc/transport/messages.hpp"
+#include "amdtdc/transport/participant.hpp"
+
+namespace amdtdc::service {
+
+enum class Pacing { kRealtime, kLockstep };
+
+/// Command line shared by every service: `--config SCENARIO.yaml --domain N [--set k=v ...]
+/// [--mode realtime|lockstep] [--duration S] [--out DIR] [--allow-unstable] [--qos FILE]`.
+struct ServiceOptions {
+  std::string name;  ///< "plant", "sensor", ... (logger and heartbeat name)
+  std::string config;
+  int domain = 0;
+  std::vector<std::string> sets;
+  Pacing pacing = Pacing::kRealtime;
+  double duration_s = 0.0;  ///< 0: the scenario's sim.duration_s
+  std::string out;
+  bool allow_unstable = false;
+  std::string qos_file;
+};
+
+/// The loop topics' QoS profiles for a pacing: best effort in realtime, reliable in lockstep.
+inline const char* LoopWriterProfile(Pacing p) {
+  return p == Pacing::kLockstep ? transport::profile::kLoopWriterLockstep
+                                : transport::profile::kLoopWriter;
+}
+inline const char* LoopReaderProfile(Pacing p) {
+  return p == Pacing::kLockstep ? transport::profile::kLoopReaderLockstep
+                                : transport::profile::kLoopReader;
+}
+
+/// Parses the command line. Returns an exit code >= 0 if the process should exit now (help,
+/// bad option), -1 to go on.
+int ParseOptions(int argc, char** argv, ServiceOptions& o);
+
+/// Loads the scenario with the --set overrides, exactly as the offline CLI does.
+config::Scenario LoadScenario(const ServiceOptions& o);
+
+/// Installs SIGINT/SIGTERM handlers that set a flag the service loops poll.
+void InstallStopHandlers();
+bool StopRequested();
+void RequestStop();
+
+/// Counters a service updates from its loop (relaxed atomics) and its heartbeat publishes.
+struct Counters {
+  std::atomic<std::uint64_t> k{0}, samples_in{0}, samples_out{0}, rejected{0}, late{0}, lost{0},
+      deadline_missed{0}, loop_allocations{0};
+  std::atomic<double> latency_p50_us{0}, latency_p99_us{0}, latency_max_us{0};
+  std::atomic<double> top_accel_mps2{0}, force_n{0};
+  std::atomic<transport::ServiceState> state{transport::ServiceState::kStarting};
+  /// Guarded by detail_mutex: what the service is waiting for, or why it failed.
+  std::string detail;
+  std::mutex detail_mutex;
+  void SetDetail(const std::string& d);
+};
+
+/// Publishes a HeartbeatMsg every `period` from a thread of its own.
+class HeartbeatPublisher {
+ public:
+  HeartbeatPublisher(transport::Participant& p, std::string service, Counters& counters,
+                     std::chrono::milliseconds period = std::chrono::milliseconds(100));
+  ~HeartbeatPublisher();
+  void PublishNow();
+
+ private:
+  void Run();
+  std::unique_ptr<transport::Writer<transport::HeartbeatMsg>> writer_;
+  std::string service_;
+  Counters& counters_;
+  std::chrono::milliseconds period_;
+  std::uint64_t seq_ = 0;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::thread thread_;
+};
+
+/// Counts missed periods of a stream from arrival times: a gap of g periods between two
+/// samples misses round(g) − 1 of them (so jitter within half a period counts nothing, and a
+/// writer paused for 100 ms counts 100). A gap still open is included by Pending().
+class DeadlineCounter {
+ public:
+  explicit DeadlineCounter(std::int64_t period_ns) : period_ns_(period_ns) {}
+  void OnSample(std::int64_t t_ns);
+  std::uint64_t closed() const { return missed_; }
+  std::uint64_t Pending(std::int64_t now_ns) const;
+  std::uint64_t Total(std::int64_t now_ns) const { return missed_ + Pending(now_ns); }
+
+ private:
+  static std::uint64_t Missed(std::int64_t gap_ns, std::int64_t period_ns);
+  std::int64_t period_ns_;
+  std::int64_t last_ns_ = -1;
+  std::uint64_t missed_ = 0;
+};
+
+/// Reports kStarting with `unmatched()` (what has not matched yet) as the heartbeat detail
+/// until it returns empty, then kReady, and returns true when a START directive for `name`
+/// (or "*") has arrived and everything has matched. Returns false if stop was requested.
+bool WaitForStart(transport::Reader<transport::DirectiveMsg>& directives, const std::string& name,
+                  Counters& counters, const std::function<std::string()>& unmatched);
+
+/// True if a STOP directive for `name` (or "*") is waiting in the reader.
+bool StopDirected(transport::Reader<transport::DirectiveMsg>& directives, const std::string& name);
+
+/// Logs the effective scenario once and runs body, turning errors into exit codes with one
+/// clear line on stderr: InputError → 2 ("amdtdc-NAME: error: ..."), TransportError and other
+/// exceptions → 1.
+int RunService(const ServiceOptions& o, const std::function<int()>& body);
+
+}  // namespace amdtdc::service

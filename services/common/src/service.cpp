@@ -1,0 +1,188 @@
+#include "amdtdc/service/service.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <csignal>
+
+#include "amdtdc/common/error.hpp"
+#include "amdtdc/common/realtime.hpp"
+
+namespace amdtdc::service {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop.store(true); }
+
+}  // namespace
+
+int ParseOptions(int argc, char** argv, ServiceOptions& o) {
+  CLI::App app{"amdtdc-" + o.name + ": the " + o.name + " service of amdtdc"};
+  app.add_option("--config", o.config, "scenario file (YAML), the one amdtdc simulate takes")
+      ->required();
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--set", o.sets, "override a scenario key, e.g. --set controller.bhat_over_b=1");
+  std::string mode = "realtime";
+  app.add_option("--mode", mode, "pacing: realtime or lockstep")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  app.add_option("--duration", o.duration_s, "seconds to run (default: sim.duration_s)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--out", o.out, "folder for the service's record");
+  app.add_flag("--allow-unstable", o.allow_unstable, "allow b̂ ≤ b/2 (stability studies)");
+  app.add_option("--qos", o.qos_file, "QoS profiles file (default deploy/qos/amdtdc_qos.xml)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  o.pacing = mode == "lockstep" ? Pacing::kLockstep : Pacing::kRealtime;
+  return -1;
+}
+
+config::Scenario LoadScenario(const ServiceOptions& o) {
+  std::vector<config::Override> overrides;
+  for (const std::string& s : o.sets) overrides.push_back(config::ParseOverride(s));
+  return config::LoadScenario(o.config, overrides);
+}
+
+void InstallStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool StopRequested() { return g_stop.load(std::memory_order_relaxed); }
+void RequestStop() { g_stop.store(true); }
+
+void Counters::SetDetail(const std::string& d) {
+  std::lock_guard<std::mutex> lock(detail_mutex);
+  detail = d;
+}
+
+HeartbeatPublisher::HeartbeatPublisher(transport::Participant& p, std::string service,
+                                       Counters& counters, std::chrono::milliseconds period)
+    : writer_(p.MakeWriter<transport::HeartbeatMsg>(transport::kHeartbeatTopic,
+                                                    transport::profile::kStatusWriter)),
+      service_(std::move(service)),
+      counters_(counters),
+      period_(period),
+      thread_([this] { Run(); }) {}
+
+HeartbeatPublisher::~HeartbeatPublisher() {
+  stop_.store(true);
+  thread_.join();
+  PublishNow();
+}
+
+void HeartbeatPublisher::PublishNow() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  transport::HeartbeatMsg m;
+  m.service = service_;
+  m.pid = static_cast<std::uint32_t>(getpid());
+  m.seq = ++seq_;
+  m.t_ns = rt::MonotonicNs();
+  m.state = counters_.state.load();
+  {
+    std::lock_guard<std::mutex> d(counters_.detail_mutex);
+    m.detail = counters_.detail;
+  }
+  m.k = counters_.k.load(std::memory_order_relaxed);
+  m.samples_in = counters_.samples_in.load(std::memory_order_relaxed);
+  m.samples_out = counters_.samples_out.load(std::memory_order_relaxed);
+  m.rejected = counters_.rejected.load(std::memory_order_relaxed);
+  m.late = counters_.late.load(std::memory_order_relaxed);
+  m.lost = counters_.lost.load(std::memory_order_relaxed);
+  m.deadline_missed = counters_.deadline_missed.load(std::memory_order_relaxed);
+  m.loop_allocations = counters_.loop_allocations.load(std::memory_order_relaxed);
+  m.latency_p50_us = counters_.latency_p50_us.load(std::memory_order_relaxed);
+  m.latency_p99_us = counters_.latency_p99_us.load(std::memory_order_relaxed);
+  m.latency_max_us = counters_.latency_max_us.load(std::memory_order_relaxed);
+  m.top_accel_mps2 = counters_.top_accel_mps2.load(std::memory_order_relaxed);
+  m.force_n = counters_.force_n.load(std::memory_order_relaxed);
+  writer_->Write(m);
+}
+
+void HeartbeatPublisher::Run() {
+  auto next = std::chrono::steady_clock::now();
+  while (!stop_.load()) {
+    PublishNow();
+    next += period_;
+    while (!stop_.load() && std::chrono::steady_clock::now() < next) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+}
+
+std::uint64_t DeadlineCounter::Missed(std::int64_t gap_ns, std::int64_t period_ns) {
+  const double periods = static_cast<double>(gap_ns) / static_cast<double>(period_ns);
+  const double missed = std::round(periods) - 1.0;
+  return missed > 0 ? static_cast<std::uint64_t>(missed) : 0;
+}
+
+void DeadlineCounter::OnSample(std::int64_t t_ns) {
+  if (last_ns_ >= 0) missed_ += Missed(t_ns - last_ns_, period_ns_);
+  last_ns_ = t_ns;
+}
+
+std::uint64_t DeadlineCounter::Pending(std::int64_t now_ns) const {
+  return last_ns_ >= 0 ? Missed(now_ns - last_ns_, period_ns_) : 0;
+}
+
+bool WaitForStart(transport::Reader<transport::DirectiveMsg>& directives, const std::string& name,
+                  Counters& counters, const std::function<std::string()>& unmatched) {
+  bool started = false;
+  while (!StopRequested()) {
+    std::string missing = unmatched();
+    while (missing.size() >= 2 && missing.compare(missing.size() - 2, 2, "; ") == 0) {
+      missing.resize(missing.size() - 2);
+    }
+    counters.SetDetail(missing.empty() ? "" : "waiting for " + missing);
+    if (missing.empty() && counters.state.load() == transport::ServiceState::kStarting) {
+      counters.state.store(transport::ServiceState::kReady);
+    }
+    transport::DirectiveMsg d;
+    while (directives.Take(d)) {
+      if (d.target != "*" && d.target != name) continue;
+      if (d.kind == transport::DirectiveKind::kStart) started = true;
+      if (d.kind == transport::DirectiveKind::kStop) RequestStop();
+    }
+    if (started && missing.empty()) return true;
+    directives.Wait(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+bool StopDirected(transport::Reader<transport::DirectiveMsg>& directives, const std::string& name) {
+  transport::DirectiveMsg d;
+  bool stop = false;
+  while (directives.Take(d)) {
+    if ((d.target == "*" || d.target == name) && d.kind == transport::DirectiveKind::kStop) {
+      stop = true;
+    }
+  }
+  return stop;
+}
+
+int RunService(const ServiceOptions& o, const std::function<int()>& body) {
+  auto logger = spdlog::stderr_color_mt(o.name);
+  logger->set_pattern("[%H:%M:%S.%e] [" + o.name + "] [%^%l%$] %v");
+  spdlog::set_default_logger(logger);
+  InstallStopHandlers();
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "amdtdc-%s: error: %s\n", o.name.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "amdtdc-%s: failed: %s\n", o.name.c_str(), e.what());
+    return 1;
+  }
+}
+
+}  // namespace amdtdc::service

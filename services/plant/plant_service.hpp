@@ -1,0 +1,68 @@
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "amdtdc/service/service.hpp"
+#include "amdtdc/sim/plant.hpp"
+#include "amdtdc/sim/setup.hpp"
+#include "record.hpp"
+
+namespace amdtdc::plant {
+
+/// The building and its actuator as a service: publishes the plant outputs of every sample,
+/// applies the commands that come back, integrates exactly (ZOH) between events.
+///   lockstep: step k advances only when command k has arrived (deterministic; equals
+///             `amdtdc simulate`).
+///   realtime: 1 kHz on the wall clock with absolute-time waits; a command takes effect when
+///             it arrives (at 1 µs resolution within the period); late and lost commands are
+///             counted, never waited for.
+/// In a real building this process is replaced by the DAQ and the actuator driver: the topics
+/// stay the same.
+class PlantService {
+ public:
+  PlantService(const service::ServiceOptions& options, const sim::SimSetup& setup,
+               transport::Participant& participant, service::Counters& counters);
+  /// Runs until every step is done or stop is requested. Returns the exit code.
+  int Run();
+
+ private:
+  bool WaitForWind(std::uint64_t k, bool block);
+  const double* WindRow(std::uint64_t k);
+  void Publish(std::uint64_t k, std::int64_t t_publish_ns);
+  void RunLockstep();
+  void RunRealtime();
+  void Record(std::uint64_t k, const sim::PlantOutput& out, double command_force,
+              double latency_us, double wind_top, bool floors_due);
+  void UpdateLatencyStats();
+  std::string Unmatched() const;
+
+  const service::ServiceOptions& options_;
+  const sim::SimSetup& setup_;
+  service::Counters& counters_;
+  sim::Plant plant_;
+  sim::PlantState state_;
+  std::uint64_t steps_;
+  std::int64_t period_ns_;
+  std::unique_ptr<transport::Writer<transport::PlantOutputMsg>> outputs_;
+  std::unique_ptr<transport::Reader<transport::CommandMsg>> commands_;
+  std::unique_ptr<transport::Reader<transport::WindBlockMsg>> wind_;
+  std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
+  std::unique_ptr<Recorder> recorder_;
+  service::DeadlineCounter command_deadline_;
+
+  // Wind rows received and not yet used: a ring of `wind_capacity_` rows.
+  std::vector<double> wind_ring_;
+  std::uint64_t wind_capacity_ = 0;
+  std::uint64_t wind_until_k_ = 0;  ///< rows [.., wind_until_k_) have arrived
+  std::vector<double> last_wind_;
+  std::uint64_t wind_missing_ = 0;
+  transport::WindBlockMsg block_;
+
+  Eigen::VectorXd floor_accel_;
+  std::vector<std::uint32_t> latency_histogram_;  ///< 10 µs bins
+  std::uint64_t latency_count_ = 0;
+  double latency_max_us_ = 0.0;
+};
+
+}  // namespace amdtdc::plant
