@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
-# Benchmarks of the core. Builds Release, runs build/bin/amdtdc-bench, prints the table with the
-# machine it ran on and appends both to bench/RESULTS.md.
+# Benchmarks. Builds Release, runs, prints a table with the machine it ran on and appends both
+# to bench/RESULTS.md.
+#   deploy/bench.sh        the core: plant + controller step, Fig. 5 sweep, wind generation
+#   deploy/bench.sh loop   the distributed loop: bare Fast DDS ping-pong, then amdtdc realtime
+#                          60 s and lockstep 20 s on the paper preset (LOOP_SECONDS overrides 60)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
-{
-  echo
-  echo "## $(date -u '+%Y-%m-%d %H:%M UTC') — \`deploy/bench.sh\`"
-  echo
+what="${1:-core}"
+
+machine() {
   echo "Machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB," \
        "$(uname -sr), $(c++ --version | head -1), commit $(git rev-parse --short HEAD 2>/dev/null || echo none)."
-  echo
+}
+
+core() {
   build/bin/amdtdc-bench
   out=$(mktemp -d)
   start=$(date +%s.%N)
@@ -19,4 +23,58 @@ deploy/setup.sh >/dev/null
   end=$(date +%s.%N)
   awk -v s="$start" -v e="$end" 'BEGIN { t = e - s; printf "| whole `amdtdc sweep --ratios-log 0.51:8000:30` command (wind, 31 runs, CSV, fig5.png) | %.2f s | < 3 s | %s |\n", t, (t < 3 ? "yes" : "NO") }'
   rm -rf "$out"
+}
+
+# A number from summary.json: json FILE KEY (first occurrence).
+json() { grep -o "\"$2\": [-0-9.eE+]*" "$1" | head -1 | awk '{print $2}'; }
+
+loop() {
+  local seconds="${LOOP_SECONDS:-60}" out domain=97
+  out=$(mktemp -d)
+  # (a) bare ping-pong between two processes, same QoS profiles, transport and scheduling.
+  chrt -f 60 build/bin/amdtdc-transport-probe pong "$domain" >/dev/null 2>&1 &
+  local pong=$!
+  sleep 0.5
+  local pp
+  pp=$(chrt -f 60 build/bin/amdtdc-transport-probe ping "$domain" 20000 1000)
+  kill "$pong"; wait "$pong" 2>/dev/null || true
+  local rtt50 rtt999
+  rtt50=$(echo "$pp" | sed -n 's/.*round trip us: p50 \([0-9.]*\).*/\1/p')
+  rtt999=$(echo "$pp" | sed -n 's/.*round trip us: .* p99.9 \([0-9.]*\) max.*/\1/p')
+  # (b) the amdtdc loop in realtime, (c) lockstep throughput.
+  build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
+    --duration "$seconds" --no-figures --domain $((domain + 1)) --out "$out/rt" >/dev/null 2>&1
+  build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode lockstep \
+    --duration 20 --no-figures --domain $((domain + 2)) --out "$out/ls" >/dev/null 2>&1
+  local s="$out/rt/summary.json"
+  local p50 p999 late samples steps rss allocs
+  p50=$(json "$s" p50); p999=$(json "$s" p999); late=$(json "$s" late_commands)
+  samples=$(json "$s" samples); steps=$(json "$out/ls/summary.json" steps_per_s)
+  rss=$(grep -o '"peak_resident_mb": [0-9.]*' "$s" | awk '{print $2}' | sort -g | tail -1)
+  allocs=$(grep -o '"loop_heap_allocations": [0-9]*' "$s" | awk '{s += $2} END {print s}')
+  echo "| benchmark | measured | target | met |"
+  echo "|---|---|---|---|"
+  awk -v v="$rtt50" -v t="$rtt999" 'BEGIN { printf "| (a) bare Fast DDS ping-pong round trip, 2 processes, same QoS/transport, SCHED_FIFO | p50 %.0f µs, p99.9 %.0f µs | — | — |\n", v, t }'
+  awk -v v="$p50" -v r="$rtt50" 'BEGIN { l = 1.3 * 1.5 * r; printf "| (b) loop latency p50, output k → command k (3 hops), realtime %s s | %.0f µs | ≤ 1.3 × 1.5 × %.0f = %.0f µs | %s |\n", "'"$seconds"'", v, r, l, (v <= l ? "yes" : "NO") }'
+  awk -v v="$p999" 'BEGIN { printf "| loop latency p99.9 | %.0f µs | ≤ 1000 µs | %s |\n", v, (v <= 1000 ? "yes" : "NO") }'
+  awk -v l="$late" -v n="$samples" 'BEGIN { printf "| late commands | %d of %d periods (%.1e) | < 1e-4 | %s |\n", l, n, l / n, (l / n < 1e-4 ? "yes" : "NO") }'
+  awk -v v="$steps" 'BEGIN { printf "| lockstep throughput, 20 s of building time | %.0f steps/s | ≥ 3000 | %s |\n", v, (v >= 3000 ? "yes" : "NO") }'
+  awk -v v="$rss" 'BEGIN { printf "| largest service peak resident memory (VmHWM) | %.1f MB | ≤ 60 MB each | %s |\n", v, (v <= 60 ? "yes" : "NO") }'
+  awk -v v="$allocs" 'BEGIN { printf "| heap allocations in the steady-state loops (plant, sensor, controller, counted) | %d | 0 | %s |\n", v, (v == 0 ? "yes" : "NO") }'
+  echo
+  echo "Per service (realtime run): $(grep -o '"name": "[a-z]*"\|"peak_resident_mb": [0-9.]*\|"loop_heap_allocations": [0-9]*' "$s" | tr '\n' ' ' | sed 's/"name": /\n  /g; s/"//g')"
+  rm -rf "$out"
+}
+
+{
+  echo
+  echo "## $(date -u '+%Y-%m-%d %H:%M UTC') — \`deploy/bench.sh $what\`"
+  echo
+  machine
+  echo
+  case "$what" in
+    core) core ;;
+    loop) loop ;;
+    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core or loop" >&2; exit 2 ;;
+  esac
 } | tee -a bench/RESULTS.md

@@ -150,6 +150,11 @@ bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out) {
   out.lost(in.lost);
   out.deadline_missed(in.deadline_missed);
   out.loop_allocations(in.loop_allocations);
+  out.latency_p50_us(in.latency_p50_us);
+  out.latency_p99_us(in.latency_p99_us);
+  out.latency_max_us(in.latency_max_us);
+  out.top_accel_mps2(in.top_accel_mps2);
+  out.force_n(in.force_n);
   return true;
 }
 
@@ -169,6 +174,11 @@ bool FromIdl(const idl::Heartbeat& in, HeartbeatMsg& out) {
   out.lost = in.lost();
   out.deadline_missed = in.deadline_missed();
   out.loop_allocations = in.loop_allocations();
+  out.latency_p50_us = in.latency_p50_us();
+  out.latency_p99_us = in.latency_p99_us();
+  out.latency_max_us = in.latency_max_us();
+  out.top_accel_mps2 = in.top_accel_mps2();
+  out.force_n = in.force_n();
   return true;
 }
 
