@@ -4,6 +4,8 @@
 #include <signal.h>
 
 #include <cmath>
+#include <map>
+#include <regex>
 #include <set>
 #include <thread>
 
@@ -73,53 +75,84 @@ std::set<std::string> ShmFiles() {
   return files;
 }
 
+/// `amdtdc launch` in the background, its output in a file; waits until the loop runs.
+struct BackgroundLaunch {
+  pid_t pid = -1;
+  fs::path log;
+  std::map<std::string, pid_t> children;  ///< from "started 5 processes ...: amdtdc-NAME[PID]"
+
+  BackgroundLaunch(const fs::path& dir, int domain) : log(dir / "launch.log") {
+    fs::create_directories(dir);
+    pid = fork();
+    if (pid == 0) {
+      const std::string exe = (kBin / "amdtdc").string();
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      execl(exe.c_str(), exe.c_str(), "launch", "--mode", "realtime", "--duration", "60",
+            "--no-figures", "--domain", std::to_string(domain).c_str(), "--config",
+            kPreset.c_str(), "--out", (dir / "out").c_str(), nullptr);
+      _exit(127);
+    }
+  }
+
+  bool WaitUntilRunning() {
+    for (int i = 0; i < 300; ++i) {
+      if (Text().find("starting the loop") != std::string::npos) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    std::smatch m;
+    std::string rest = Text();
+    while (std::regex_search(rest, m, std::regex("amdtdc-([a-z]+)\\[([0-9]+)\\]"))) {
+      children[m[1]] = std::stoi(m[2]);
+      rest = m.suffix();
+    }
+    return Text().find("starting the loop") != std::string::npos;
+  }
+
+  int Wait() {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  std::string Text() const { return ReadAll(log); }
+};
+
 TEST(Launch, SigtermStopsEveryProcessAndLeavesNoSharedMemory) {
-  const fs::path dir = TempDir("sigterm");
-  fs::create_directories(dir);
   const std::set<std::string> shm_before = ShmFiles();
-  const fs::path log = dir / "launch.log";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string exe = (kBin / "amdtdc").string();
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, STDOUT_FILENO);
-    dup2(fd, STDERR_FILENO);
-    execl(exe.c_str(), exe.c_str(), "launch", "--mode", "realtime", "--duration", "60",
-          "--no-figures", "--domain", std::to_string(UniqueDomain(11)).c_str(), "--config",
-          kPreset.c_str(), "--out", (dir / "out").c_str(), nullptr);
-    _exit(127);
-  }
-  // Wait until the loop runs, then stop the launcher as an operator would.
-  std::string text;
-  for (int i = 0; i < 300 && text.find("starting the loop") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    text = ReadAll(log);
-  }
-  ASSERT_NE(text.find("starting the loop"), std::string::npos) << text;
+  BackgroundLaunch launch(TempDir("sigterm"), UniqueDomain(11));
+  ASSERT_TRUE(launch.WaitUntilRunning()) << launch.Text();
   std::this_thread::sleep_for(std::chrono::seconds(1));
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  text = ReadAll(log);
-  EXPECT_TRUE(WIFEXITED(status));
-  EXPECT_NE(WEXITSTATUS(status), 0);
-  EXPECT_NE(text.find("every service stopped"), std::string::npos) << text;
-  // Every child named in "started 5 processes ...: amdtdc-wind[PID] ..." is gone.
-  std::smatch m;
-  std::string rest = text;
-  int children = 0;
-  while (std::regex_search(rest, m, std::regex("amdtdc-[a-z]+\\[([0-9]+)\\]"))) {
-    const pid_t child = std::stoi(m[1]);
-    EXPECT_EQ(kill(child, 0), -1) << "child " << child << " still running";
-    ++children;
-    rest = m.suffix();
+  kill(launch.pid, SIGTERM);  // as an operator would
+  EXPECT_NE(launch.Wait(), 0);
+  EXPECT_NE(launch.Text().find("every service stopped"), std::string::npos) << launch.Text();
+  EXPECT_EQ(launch.children.size(), 5u) << launch.Text();
+  for (const auto& [name, pid] : launch.children) {
+    EXPECT_EQ(kill(pid, 0), -1) << "amdtdc-" << name << " (pid " << pid << ") still running";
   }
-  EXPECT_EQ(children, 5) << text;
   std::set<std::string> leftover;
   for (const std::string& f : ShmFiles()) {
     if (!shm_before.count(f)) leftover.insert(f);
   }
   EXPECT_TRUE(leftover.empty()) << "new files in /dev/shm: " << *leftover.begin();
+}
+
+TEST(Launch, ADeadServiceStopsTheOthersAndIsNamed) {
+  BackgroundLaunch launch(TempDir("death"), UniqueDomain(12));
+  ASSERT_TRUE(launch.WaitUntilRunning()) << launch.Text();
+  ASSERT_EQ(launch.children.count("controller"), 1u) << launch.Text();
+  const pid_t controller = launch.children["controller"];
+  kill(controller, SIGKILL);
+  EXPECT_NE(launch.Wait(), 0);
+  const std::string text = launch.Text();
+  EXPECT_NE(text.find("amdtdc-controller (pid " + std::to_string(controller) +
+                      ") was killed by signal 9; stopped the others"),
+            std::string::npos)
+      << text;
+  for (const auto& [name, pid] : launch.children) {
+    EXPECT_EQ(kill(pid, 0), -1) << "amdtdc-" << name << " (pid " << pid << ") still running";
+  }
 }
 
 TEST(Services, MalformedScenarioIsRefusedByEveryServiceWithTheCliMessage) {

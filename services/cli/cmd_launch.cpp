@@ -268,6 +268,11 @@ int Launch(const LaunchOptions& o) {
       ++fr;
     }
   }
+  // Commands that came after their period count in the latency figures too.
+  if (fs::exists(dir / "plant" / "late.csv")) {
+    const NumericTable late = ReadNumericCsv(dir / "plant" / "late.csv");
+    for (std::size_t r = 0; r < late.rows(); ++r) latencies.push_back(late.at(r, 1));
+  }
   result.controlled = acc.Finish();
   result.controlled.stable = stable;
   result.controlled.stopped_at_s = stopped_at;

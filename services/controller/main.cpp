@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
     // The controller needs only b̂ and the reference model; the building is built here to
     // resolve b̂ (bhat_over_b) and to refuse b̂ ≤ b/2 exactly as the offline CLI does.
     const sim::SimSetup setup = sim::BuildSetup(scenario, o.allow_unstable);
-    if (o.pacing == service::Pacing::kRealtime) {
+    {  // both pacings: fast wake-ups (lockstep throughput, realtime latency)
       const auto r = rt::EnableRealtime(60);
       if (!r.warnings.empty()) spdlog::warn("{}", r.warnings);
     }

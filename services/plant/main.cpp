@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   return amdtdc::service::RunService(o, [&] {
     const amdtdc::config::Scenario scenario = amdtdc::service::LoadScenario(o);
     const amdtdc::sim::SimSetup setup = amdtdc::sim::BuildSetup(scenario, true);
-    if (o.pacing == amdtdc::service::Pacing::kRealtime) {
+    {  // both pacings: fast wake-ups (lockstep throughput, realtime latency)
       const auto rt = amdtdc::rt::EnableRealtime(60);
       if (!rt.warnings.empty()) spdlog::warn("{}", rt.warnings);
     }

@@ -126,13 +126,7 @@ void PlantService::Publish(std::uint64_t k, std::int64_t t_publish_ns) {
 
 void PlantService::Record(std::uint64_t k, const sim::PlantOutput& out, double command_force,
                           double latency_us, double wind_top, bool floors_due) {
-  if (latency_us >= 0) {
-    const auto bin = std::min<std::size_t>(static_cast<std::size_t>(latency_us / kLatencyBinUs),
-                                           kLatencyBins - 1);
-    ++latency_histogram_[bin];
-    ++latency_count_;
-    latency_max_us_ = std::max(latency_max_us_, latency_us);
-  }
+  if (latency_us >= 0) AddLatency(latency_us);
   counters_.k.store(k, std::memory_order_relaxed);
   counters_.top_accel_mps2.store(out.accel_mps2, std::memory_order_relaxed);
   counters_.force_n.store(command_force, std::memory_order_relaxed);
@@ -143,6 +137,14 @@ void PlantService::Record(std::uint64_t k, const sim::PlantOutput& out, double c
   if (floors_due) {
     recorder_->AddFloors(k, t_s, state_.z.data(), floor_accel_.data());
   }
+}
+
+void PlantService::AddLatency(double latency_us) {
+  const auto bin = std::min<std::size_t>(static_cast<std::size_t>(latency_us / kLatencyBinUs),
+                                         kLatencyBins - 1);
+  ++latency_histogram_[bin];
+  ++latency_count_;
+  latency_max_us_ = std::max(latency_max_us_, latency_us);
 }
 
 void PlantService::UpdateLatencyStats() {
@@ -263,6 +265,10 @@ void PlantService::RunRealtime() {
           latency_us = static_cast<double>(t_rx - t_pub) * 1e-3;
         } else {
           counters_.late.fetch_add(1, std::memory_order_relaxed);
+          const double late_us =
+              static_cast<double>(t_rx - published_ns[cmd.k % published_ns.size()]) * 1e-3;
+          AddLatency(late_us);
+          if (recorder_) recorder_->AddLate(cmd.k, late_us);
         }
       }
     }

@@ -34,6 +34,7 @@ class PlantService {
   void RunRealtime();
   void Record(std::uint64_t k, const sim::PlantOutput& out, double command_force,
               double latency_us, double wind_top, bool floors_due);
+  void AddLatency(double latency_us);
   void UpdateLatencyStats();
   std::string Unmatched() const;
 

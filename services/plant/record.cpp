@@ -8,6 +8,7 @@ namespace {
 
 constexpr std::size_t kSampleRing = 1 << 15;  // 32 s at 1 kHz
 constexpr std::size_t kFloorRing = 1 << 12;
+constexpr std::size_t kLateRing = 1 << 12;
 
 void Put(std::string& line, double v) {
   char buf[32];
@@ -22,10 +23,12 @@ Recorder::Recorder(const std::filesystem::path& dir, int floors, int floor_every
   (void)floor_every;
   samples_.items.resize(kSampleRing);
   floor_values_.items.resize(kFloorRing * floor_stride_);
+  late_.items.resize(2 * kLateRing);
   std::filesystem::create_directories(dir_);
   plant_file_ = std::fopen((dir_ / "plant.csv.tmp").c_str(), "wb");
   floors_file_ = std::fopen((dir_ / "floors.csv.tmp").c_str(), "wb");
-  if (!plant_file_ || !floors_file_) {
+  late_file_ = std::fopen((dir_ / "late.csv.tmp").c_str(), "wb");
+  if (!plant_file_ || !floors_file_ || !late_file_) {
     throw std::runtime_error(dir_.string() + ": cannot write the plant record (plant.csv)");
   }
   std::fputs("k,t_s,top_accel_mps2,top_disp_m,top_vel_mps,force_applied_n,force_command_n,"
@@ -35,6 +38,7 @@ Recorder::Recorder(const std::filesystem::path& dir, int floors, int floor_every
   for (int i = 1; i <= floors; ++i) h += ",a" + std::to_string(i) + "_mps2";
   h += "\n";
   std::fputs(h.c_str(), floors_file_);
+  std::fputs("k,latency_us\n", late_file_);
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -62,6 +66,17 @@ void Recorder::AddFloors(std::uint64_t k, double t_s, const double* disp, const 
   for (int i = 0; i < floors_; ++i) row[2 + i] = disp[i];
   for (int i = 0; i < floors_; ++i) row[2 + floors_ + i] = accel[i];
   floor_values_.head.store(head + 1, std::memory_order_release);
+}
+
+void Recorder::AddLate(std::uint64_t k, double latency_us) {
+  const std::size_t head = late_.head.load(std::memory_order_relaxed);
+  if (head - late_.tail.load(std::memory_order_acquire) >= kLateRing) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  late_.items[2 * (head % kLateRing)] = static_cast<double>(k);
+  late_.items[2 * (head % kLateRing) + 1] = latency_us;
+  late_.head.store(head + 1, std::memory_order_release);
 }
 
 void Recorder::Drain() {
@@ -93,6 +108,14 @@ void Recorder::Drain() {
     std::fwrite(line.data(), 1, line.size(), floors_file_);
     floor_values_.tail.store(t + 1, std::memory_order_release);
   }
+  for (std::size_t t = late_.tail.load(std::memory_order_relaxed);
+       t != late_.head.load(std::memory_order_acquire); ++t) {
+    line = std::to_string(static_cast<std::uint64_t>(late_.items[2 * (t % kLateRing)])) + ',';
+    Put(line, late_.items[2 * (t % kLateRing) + 1]);
+    line += '\n';
+    std::fwrite(line.data(), 1, line.size(), late_file_);
+    late_.tail.store(t + 1, std::memory_order_release);
+  }
 }
 
 void Recorder::Run() {
@@ -108,12 +131,15 @@ bool Recorder::Close() {
   closed_ = true;
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
-  bool ok = std::ferror(plant_file_) == 0 && std::ferror(floors_file_) == 0;
+  bool ok = std::ferror(plant_file_) == 0 && std::ferror(floors_file_) == 0 &&
+            std::ferror(late_file_) == 0;
   ok &= std::fclose(plant_file_) == 0;
   ok &= std::fclose(floors_file_) == 0;
+  ok &= std::fclose(late_file_) == 0;
   if (ok) {
-    std::filesystem::rename(dir_ / "plant.csv.tmp", dir_ / "plant.csv");
-    std::filesystem::rename(dir_ / "floors.csv.tmp", dir_ / "floors.csv");
+    for (const char* f : {"plant.csv", "floors.csv", "late.csv"}) {
+      std::filesystem::rename(dir_ / (std::string(f) + ".tmp"), dir_ / f);
+    }
   }
   return ok;
 }

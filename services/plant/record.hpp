@@ -35,6 +35,8 @@ class Recorder {
   ~Recorder();
   void Add(const SampleRow& row);                       ///< loop thread only
   void AddFloors(std::uint64_t k, double t_s, const double* disp, const double* accel);
+  /// A command that arrived after its period (realtime): `late.csv`, k and its latency.
+  void AddLate(std::uint64_t k, double latency_us);
   /// Drains everything, closes and renames the files. Returns false on an I/O error.
   bool Close();
   std::uint64_t dropped() const { return dropped_.load(); }
@@ -52,9 +54,11 @@ class Recorder {
   int floors_;
   Ring<SampleRow> samples_;
   Ring<double> floor_values_;  ///< rows of 2 + 2n doubles: k, t, disp..., accel...
+  Ring<double> late_;          ///< pairs: k, latency_us
   std::size_t floor_stride_;
   std::FILE* plant_file_ = nullptr;
   std::FILE* floors_file_ = nullptr;
+  std::FILE* late_file_ = nullptr;
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<bool> stop_{false};
   bool closed_ = false;

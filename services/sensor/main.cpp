@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   if (int rc = service::ParseOptions(argc, argv, o); rc >= 0) return rc;
   return service::RunService(o, [&] {
     const config::Scenario scenario = service::LoadScenario(o);
-    if (o.pacing == service::Pacing::kRealtime) {
+    {  // both pacings: fast wake-ups (lockstep throughput, realtime latency)
       const auto r = rt::EnableRealtime(60);
       if (!r.warnings.empty()) spdlog::warn("{}", r.warnings);
     }
