@@ -46,6 +46,19 @@ loop() {
     --duration "$seconds" --no-figures --domain $((domain + 1)) --out "$out/rt" >/dev/null 2>&1
   build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode lockstep \
     --duration 20 --no-figures --domain $((domain + 2)) --out "$out/ls" >/dev/null 2>&1
+  # (d) realtime against lockstep at b̂/b = 1, 20 s, three realtime runs.
+  build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode lockstep \
+    --duration 20 --set controller.bhat_over_b=1 --no-figures --domain $((domain + 3)) \
+    --out "$out/ls1" >/dev/null 2>&1
+  local ls1 rt1 worst=0
+  ls1=$(json "$out/ls1/summary.json" normalized_peak_accel)
+  for i in 1 2 3; do
+    build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
+      --duration 20 --set controller.bhat_over_b=1 --no-figures --domain $((domain + 3)) \
+      --out "$out/rt1_$i" >/dev/null 2>&1
+    rt1=$(json "$out/rt1_$i/summary.json" normalized_peak_accel)
+    worst=$(awk -v a="$rt1" -v b="$ls1" -v w="$worst" 'BEGIN { d = (a > b ? a - b : b - a) / b; print (d > w ? d : w) }')
+  done
   local s="$out/rt/summary.json"
   local p50 p999 late samples steps rss allocs
   p50=$(json "$s" p50); p999=$(json "$s" p999); late=$(json "$s" late_commands)
@@ -60,6 +73,7 @@ loop() {
   awk -v l="$late" -v n="$samples" 'BEGIN { printf "| late commands | %d of %d periods (%.1e) | < 1e-4 | %s |\n", l, n, l / n, (l / n < 1e-4 ? "yes" : "NO") }'
   awk -v v="$steps" 'BEGIN { printf "| lockstep throughput, 20 s of building time | %.0f steps/s | ≥ 3000 | %s |\n", v, (v >= 3000 ? "yes" : "NO") }'
   awk -v v="$rss" 'BEGIN { printf "| largest service peak resident memory (VmHWM) | %.1f MB | ≤ 60 MB each | %s |\n", v, (v <= 60 ? "yes" : "NO") }'
+  awk -v w="$worst" -v l="$ls1" 'BEGIN { printf "| normalised peak accel at b̂/b = 1, realtime vs lockstep (%.4f), worst of 3 × 20 s | %.1f %% apart | within 20 %% | %s |\n", l, 100 * w, (w <= 0.2 ? "yes" : "NO") }'
   awk -v v="$allocs" 'BEGIN { printf "| heap allocations in the steady-state loops (plant, sensor, controller, counted) | %d | 0 | %s |\n", v, (v == 0 ? "yes" : "NO") }'
   echo
   echo "Per service (realtime run): $(grep -o '"name": "[a-z]*"\|"peak_resident_mb": [0-9.]*\|"loop_heap_allocations": [0-9]*' "$s" | tr '\n' ' ' | sed 's/"name": /\n  /g; s/"//g')"

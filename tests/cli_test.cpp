@@ -10,43 +10,13 @@
 #include <sstream>
 
 #include "amdtdc/common/csv.hpp"
+#include "test_util.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace amdtdc::testing;
 
-const fs::path kPreset = fs::path(AMDTDC_SOURCE_DIR) / "deploy/scenarios/paper-5dof.yaml";
-const fs::path kExe = fs::path(AMDTDC_BIN_DIR) / "amdtdc";
-
-struct Result {
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr
-};
-
-Result Amdtdc(const std::string& args) {
-  const std::string cmd = kExe.string() + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-fs::path TempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / "amdtdc_cli_test" / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+Result Amdtdc(const std::string& args) { return RunBin("amdtdc", args); }
 
 void ExpectNoNonFinite(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {

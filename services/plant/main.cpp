@@ -13,10 +13,9 @@ int main(int argc, char** argv) {
   return amdtdc::service::RunService(o, [&] {
     const amdtdc::config::Scenario scenario = amdtdc::service::LoadScenario(o);
     const amdtdc::sim::SimSetup setup = amdtdc::sim::BuildSetup(scenario, true);
-    {  // both pacings: fast wake-ups (lockstep throughput, realtime latency)
-      const auto rt = amdtdc::rt::EnableRealtime(60);
-      if (!rt.warnings.empty()) spdlog::warn("{}", rt.warnings);
-    }
+    // Both pacings: fast wake-ups (lockstep throughput, realtime latency).
+    const auto rt = amdtdc::rt::EnableRealtime(60);
+    if (!rt.warnings.empty()) spdlog::warn("{}", rt.warnings);
     spdlog::info("scenario {}:\n{}", scenario.file.string(), scenario.Describe());
     amdtdc::transport::Participant participant({o.domain, "amdtdc-plant", o.qos_file});
     amdtdc::service::Counters counters;

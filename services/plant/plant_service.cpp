@@ -125,15 +125,21 @@ void PlantService::Publish(std::uint64_t k, std::int64_t t_publish_ns) {
 }
 
 void PlantService::Record(std::uint64_t k, const sim::PlantOutput& out, double command_force,
-                          double latency_us, double wind_top, bool floors_due) {
+                          double latency_us, double wind_top, bool floors_due,
+                          const transport::CommandMsg* cmd) {
   if (latency_us >= 0) AddLatency(latency_us);
   counters_.k.store(k, std::memory_order_relaxed);
   counters_.top_accel_mps2.store(out.accel_mps2, std::memory_order_relaxed);
   counters_.force_n.store(command_force, std::memory_order_relaxed);
   if (!recorder_) return;
   const double t_s = static_cast<double>(k) * setup_.dt_s;
-  recorder_->Add(SampleRow{k, t_s, out.accel_mps2, out.disp_m, out.vel_mps, out.applied_force_n,
-                           command_force, latency_us, wind_top});
+  SampleRow row{k, t_s, out.accel_mps2, out.disp_m, out.vel_mps, out.applied_force_n,
+                command_force, latency_us, wind_top};
+  if (cmd && cmd->k == k) {  // the hops of command k, from the times it carries
+    row.sensor_us = static_cast<double>(cmd->t_sensor_ns - cmd->t_plant_ns) * 1e-3;
+    row.controller_us = static_cast<double>(cmd->t_publish_ns - cmd->t_plant_ns) * 1e-3;
+  }
+  recorder_->Add(row);
   if (floors_due) {
     recorder_->AddFloors(k, t_s, state_.z.data(), floor_accel_.data());
   }
@@ -196,8 +202,7 @@ void PlantService::RunLockstep() {
     const double* wind = WindRow(k);
     const bool floors_due = k % static_cast<std::uint64_t>(every) == 0;
     Record(k, out, std::isfinite(cmd.force_n) ? cmd.force_n : 0.0, latency_us,
-           wind[setup_.wind.columns() - 1],
-           floors_due);
+           wind[setup_.wind.columns() - 1], floors_due, &cmd);
     // Floors of sample k+1 need the accelerations at the end of this period.
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
     plant_.Step(state_, cmd.force_n, wind, next_floors ? &floor_accel_ : nullptr);
@@ -242,6 +247,7 @@ void PlantService::RunRealtime() {
     const double* wind = WindRow(k);
     int pos = 0;
     double latency_us = -1.0;
+    transport::CommandMsg on_time;
     for (std::int64_t now = rt::MonotonicNs(); now < next_tick; now = rt::MonotonicNs()) {
       if (!commands_->Wait(std::chrono::nanoseconds(next_tick - now))) continue;
       while (commands_->Take(cmd)) {
@@ -263,6 +269,7 @@ void PlantService::RunRealtime() {
         answered[cmd.k % answered.size()] = 1;
         if (cmd.k == k) {
           latency_us = static_cast<double>(t_rx - t_pub) * 1e-3;
+          on_time = cmd;
         } else {
           counters_.late.fetch_add(1, std::memory_order_relaxed);
           const double late_us =
@@ -275,7 +282,7 @@ void PlantService::RunRealtime() {
     plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(kSubsteps - pos)], force, wind);
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
     Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1],
-           k % static_cast<std::uint64_t>(every) == 0);
+           k % static_cast<std::uint64_t>(every) == 0, latency_us >= 0 ? &on_time : nullptr);
     plant_.CompleteSample(state_, force, wind, next_floors ? &floor_accel_ : nullptr);
     if (k == kSteadyAfter) alloc_base = ThreadHeapAllocations();
     if (k > kSteadyAfter && k % 1000 == 0) {

@@ -33,7 +33,8 @@ class PlantService {
   void RunLockstep();
   void RunRealtime();
   void Record(std::uint64_t k, const sim::PlantOutput& out, double command_force,
-              double latency_us, double wind_top, bool floors_due);
+              double latency_us, double wind_top, bool floors_due,
+              const transport::CommandMsg* cmd = nullptr);
   void AddLatency(double latency_us);
   void UpdateLatencyStats();
   std::string Unmatched() const;

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <chrono>
 
+#include "amdtdc/common/realtime.hpp"
+
 namespace amdtdc::plant {
 namespace {
 
@@ -32,7 +34,7 @@ Recorder::Recorder(const std::filesystem::path& dir, int floors, int floor_every
     throw std::runtime_error(dir_.string() + ": cannot write the plant record (plant.csv)");
   }
   std::fputs("k,t_s,top_accel_mps2,top_disp_m,top_vel_mps,force_applied_n,force_command_n,"
-             "latency_us,wind_top_n\n", plant_file_);
+             "latency_us,wind_top_n,sensor_us,controller_us\n", plant_file_);
   std::string h = "k,t_s";
   for (int i = 1; i <= floors; ++i) h += ",x" + std::to_string(i) + "_m";
   for (int i = 1; i <= floors; ++i) h += ",a" + std::to_string(i) + "_mps2";
@@ -87,7 +89,8 @@ void Recorder::Drain() {
     line.clear();
     line += std::to_string(r.k);
     for (double v : {r.t_s, r.accel_mps2, r.disp_m, r.vel_mps, r.applied_force_n,
-                     r.command_force_n, r.latency_us, r.wind_top_n}) {
+                     r.command_force_n, r.latency_us, r.wind_top_n, r.sensor_us,
+                     r.controller_us}) {
       line += ',';
       Put(line, v);
     }
@@ -119,6 +122,7 @@ void Recorder::Drain() {
 }
 
 void Recorder::Run() {
+  rt::UseNormalScheduling();  // the disk must never preempt the 1 kHz loop
   while (!stop_.load()) {
     Drain();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -22,6 +22,8 @@ struct SampleRow {
   double command_force_n = 0.0;  ///< force acting at the end of period k
   double latency_us = -1.0;      ///< output k published → command k received; −1: not in period k
   double wind_top_n = 0.0;       ///< wind force on the top floor over period k
+  double sensor_us = -1.0;       ///< output k published → measurement k published (sensor hop)
+  double controller_us = -1.0;   ///< output k published → command k published (up to controller)
 };
 
 /// The record of a plant run, written by a thread of its own so that the 1 kHz loop never

@@ -49,4 +49,10 @@ RealtimeReport EnableRealtime(int priority, std::size_t thread_stack_bytes) {
   return r;
 }
 
+void UseNormalScheduling() {
+  sched_param sp{};
+  sp.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+}
+
 }  // namespace amdtdc::rt

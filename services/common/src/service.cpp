@@ -109,6 +109,7 @@ void HeartbeatPublisher::PublishNow() {
 }
 
 void HeartbeatPublisher::Run() {
+  rt::UseNormalScheduling();  // heartbeats must never preempt the loop
   auto next = std::chrono::steady_clock::now();
   while (!stop_.load()) {
     PublishNow();

@@ -26,4 +26,8 @@ struct RealtimeReport {
 /// reported in `warnings`.
 RealtimeReport EnableRealtime(int priority, std::size_t thread_stack_bytes = 512 * 1024);
 
+/// Puts the calling thread back on normal (SCHED_OTHER) scheduling: for the helper threads of a
+/// real-time process (heartbeat, recorder) that must never preempt its loop.
+void UseNormalScheduling();
+
 }  // namespace amdtdc::rt
