@@ -309,6 +309,7 @@ int Launch(const LaunchOptions& o) {
         j.Integer("lost_commands", static_cast<long long>(plant.lost));
         j.Integer("deadline_missed", static_cast<long long>(plant.deadline_missed));
         j.Integer("rejected_commands", static_cast<long long>(plant.rejected));
+        j.Integer("plant_overruns", static_cast<long long>(plant.overruns));
         j.Number("steps_per_s", static_cast<double>(rec.rows()) / run_wall_s);
         j.EndObject();
       });
@@ -328,11 +329,13 @@ int Launch(const LaunchOptions& o) {
               run_wall_s, rec.rows() / run_wall_s);
   std::printf("  latency output k → command k: p50 %.0f µs  p99 %.0f µs  p99.9 %.0f µs  max %.0f µs\n",
               lat.p50, lat.p99, lat.p999, lat.max);
-  std::printf("  late commands %llu  lost %llu  deadline missed %llu  rejected %llu\n",
+  std::printf("  late commands %llu  lost %llu  deadline missed %llu  rejected %llu  plant "
+              "overruns %llu\n",
               static_cast<unsigned long long>(plant.late),
               static_cast<unsigned long long>(plant.lost),
               static_cast<unsigned long long>(plant.deadline_missed),
-              static_cast<unsigned long long>(plant.rejected));
+              static_cast<unsigned long long>(plant.rejected),
+              static_cast<unsigned long long>(plant.overruns));
   std::printf("wrote %s/{summary.json,timeseries.csv,psd.csv%s}, logs in %s/\n",
               dir.string().c_str(), o.figures ? ",timeseries.png,psd.png" : "",
               logs.string().c_str());

@@ -228,11 +228,19 @@ void PlantService::RunRealtime() {
   bool any_applied = false;
   double force = 0.0;
   const int every = setup_.output_every;
-  const std::int64_t t0 = rt::MonotonicNs() + 2'000'000;
+  std::int64_t t0 = rt::MonotonicNs() + 2'000'000;
   for (std::uint64_t k = 0; k < steps_ && !service::StopRequested(); ++k) {
-    const std::int64_t tick = t0 + static_cast<std::int64_t>(k) * period_ns_;
-    const std::int64_t next_tick = tick + period_ns_;
+    std::int64_t tick = t0 + static_cast<std::int64_t>(k) * period_ns_;
     rt::SleepUntilNs(tick);
+    // Woken more than half a period late, the host stalled this process: slip the schedule
+    // instead of cramming the missed periods, which would hold the force over them without
+    // giving the controller a chance — a building never pauses, only its simulator does.
+    if (const std::int64_t behind = rt::MonotonicNs() - tick; behind > period_ns_ / 2) {
+      t0 += behind;
+      tick += behind;
+      counters_.overruns.fetch_add(1, std::memory_order_relaxed);
+    }
+    const std::int64_t next_tick = tick + period_ns_;
     WaitForWind(k, false);
     const sim::PlantOutput out = plant_.Output(state_);
     // A sample still unanswered 1024 periods later is lost.

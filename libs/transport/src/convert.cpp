@@ -150,6 +150,7 @@ bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out) {
   out.lost(in.lost);
   out.deadline_missed(in.deadline_missed);
   out.loop_allocations(in.loop_allocations);
+  out.overruns(in.overruns);
   out.latency_p50_us(in.latency_p50_us);
   out.latency_p99_us(in.latency_p99_us);
   out.latency_max_us(in.latency_max_us);
@@ -174,6 +175,7 @@ bool FromIdl(const idl::Heartbeat& in, HeartbeatMsg& out) {
   out.lost = in.lost();
   out.deadline_missed = in.deadline_missed();
   out.loop_allocations = in.loop_allocations();
+  out.overruns = in.overruns();
   out.latency_p50_us = in.latency_p50_us();
   out.latency_p99_us = in.latency_p99_us();
   out.latency_max_us = in.latency_max_us();

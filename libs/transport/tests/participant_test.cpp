@@ -40,7 +40,7 @@ auto Tie(const PlantStateMsg& m) {
 auto Tie(const HeartbeatMsg& m) {
   return std::tie(m.service, m.pid, m.seq, m.t_ns, m.state, m.detail, m.k, m.samples_in,
                   m.samples_out, m.rejected, m.late, m.lost, m.deadline_missed, m.loop_allocations,
-                  m.latency_p50_us, m.latency_p99_us, m.latency_max_us, m.top_accel_mps2,
+                  m.overruns, m.latency_p50_us, m.latency_p99_us, m.latency_max_us, m.top_accel_mps2,
                   m.force_n);
 }
 auto Tie(const ServiceHealthMsg& m) {
@@ -194,7 +194,7 @@ struct Case<HeartbeatMsg> {
   static constexpr const char* kReader = profile::kStatusReader;
   static HeartbeatMsg Sample() {
     return {"sensor", 4242, 17, 123456, ServiceState::kRunning, "all matched", 1000, 1001, 1002, 3,
-            4,        5,    6,  0,  210.5, 480.25, 990.0, -0.125, 1234.5};
+            4,        5,    6,  0,  2, 210.5, 480.25, 990.0, -0.125, 1234.5};
   }
 };
 template <>

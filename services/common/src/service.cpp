@@ -100,6 +100,7 @@ void HeartbeatPublisher::PublishNow() {
   m.lost = counters_.lost.load(std::memory_order_relaxed);
   m.deadline_missed = counters_.deadline_missed.load(std::memory_order_relaxed);
   m.loop_allocations = counters_.loop_allocations.load(std::memory_order_relaxed);
+  m.overruns = counters_.overruns.load(std::memory_order_relaxed);
   m.latency_p50_us = counters_.latency_p50_us.load(std::memory_order_relaxed);
   m.latency_p99_us = counters_.latency_p99_us.load(std::memory_order_relaxed);
   m.latency_max_us = counters_.latency_max_us.load(std::memory_order_relaxed);

@@ -99,6 +99,7 @@ struct HeartbeatMsg {
   std::uint64_t lost = 0;         ///< plant: commands that never arrived
   std::uint64_t deadline_missed = 0;  ///< periods without a sample on the main input
   std::uint64_t loop_allocations = 0;  ///< heap allocations in the steady-state loop
+  std::uint64_t overruns = 0;     ///< plant (realtime): times the host stalled it past a half period
   double latency_p50_us = 0.0;    ///< plant: output k published → command k received
   double latency_p99_us = 0.0;
   double latency_max_us = 0.0;

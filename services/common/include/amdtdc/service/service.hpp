@@ -57,7 +57,7 @@ void RequestStop();
 /// Counters a service updates from its loop (relaxed atomics) and its heartbeat publishes.
 struct Counters {
   std::atomic<std::uint64_t> k{0}, samples_in{0}, samples_out{0}, rejected{0}, late{0}, lost{0},
-      deadline_missed{0}, loop_allocations{0};
+      deadline_missed{0}, loop_allocations{0}, overruns{0};
   std::atomic<double> latency_p50_us{0}, latency_p99_us{0}, latency_max_us{0};
   std::atomic<double> top_accel_mps2{0}, force_n{0};
   std::atomic<transport::ServiceState> state{transport::ServiceState::kStarting};
