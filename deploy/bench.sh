@@ -65,8 +65,14 @@ loop() {
   samples=$(json "$s" samples); steps=$(json "$out/ls/summary.json" steps_per_s)
   rss=$(grep -o '"peak_resident_mb": [0-9.]*' "$s" | awk '{print $2}' | sort -g | tail -1)
   allocs=$(grep -o '"loop_heap_allocations": [0-9]*' "$s" | awk '{s += $2} END {print s}')
+  # (e) the machine alone: cyclictest, 2 SCHED_FIFO 60 threads waking every 1 ms for 20 s with
+  # locked memory and nothing else running: wake-ups more than 500 µs late.
+  local ct
+  ct=$(cyclictest -m -p 60 -i 1000 -t 2 -D 20 -q -h 20000 2>/dev/null |
+       awk '!/^#/ { for (c = 2; c <= 3; c++) if ($1 > 500) o += $c } /Max Latencies/ { m = $4 > $5 ? $4 : $5 } END { printf "%d %d", o, m }')
   echo "| benchmark | measured | target | met |"
   echo "|---|---|---|---|"
+  awk -v o="${ct% *}" -v m="${ct#* }" 'BEGIN { printf "| (e) the machine alone (cyclictest, 2 FIFO threads, 1 ms, 20 s): wake-ups > 500 µs late | %d of 40000 (%.1e), max %d µs | — | — |\n", o, o / 40000, m }' 
   awk -v v="$rtt50" -v t="$rtt999" 'BEGIN { printf "| (a) bare Fast DDS ping-pong round trip, 2 processes, same QoS/transport, SCHED_FIFO | p50 %.0f µs, p99.9 %.0f µs | — | — |\n", v, t }'
   awk -v v="$p50" -v r="$rtt50" 'BEGIN { l = 1.3 * 1.5 * r; printf "| (b) loop latency p50, output k → command k (3 hops), realtime %s s | %.0f µs | ≤ 1.3 × 1.5 × %.0f = %.0f µs | %s |\n", "'"$seconds"'", v, r, l, (v <= l ? "yes" : "NO") }'
   awk -v v="$p999" 'BEGIN { printf "| loop latency p99.9 | %.0f µs | ≤ 1000 µs | %s |\n", v, (v <= 1000 ? "yes" : "NO") }'

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libyaml-cpp-dev libcli11-dev
-  gnuplot-nox
+  gnuplot-nox rt-tests
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
 )
 missing=()
