@@ -51,7 +51,7 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
   last_wind_.assign(columns, 0.0);
   block_.forces_n.reserve(kMaxWindBlock * columns);
   if (!options.out.empty()) {
-    recorder_ = std::make_unique<Recorder>(options.out, setup.building.dofs(), setup.output_every);
+    recorder_ = std::make_unique<Recorder>(options.out, setup.building.dofs());
   }
 }
 

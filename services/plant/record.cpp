@@ -20,9 +20,8 @@ void Put(std::string& line, double v) {
 
 }  // namespace
 
-Recorder::Recorder(const std::filesystem::path& dir, int floors, int floor_every)
+Recorder::Recorder(const std::filesystem::path& dir, int floors)
     : dir_(dir), floors_(floors), floor_stride_(2 + 2 * static_cast<std::size_t>(floors)) {
-  (void)floor_every;
   samples_.items.resize(kSampleRing);
   floor_values_.items.resize(kFloorRing * floor_stride_);
   late_.items.resize(2 * kLateRing);

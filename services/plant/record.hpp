@@ -27,13 +27,14 @@ struct SampleRow {
 };
 
 /// The record of a plant run, written by a thread of its own so that the 1 kHz loop never
-/// waits for the disk: `plant.csv` (every sample) and `floors.csv` (every `floor_every`-th
-/// sample, every floor's displacement and acceleration). Rows go through lock-free
+/// waits for the disk: `plant.csv` (every sample), `floors.csv` (every floor's displacement and
+/// acceleration, for the samples the loop passes to AddFloors) and `late.csv`. Rows go through
+/// lock-free
 /// single-producer rings; a row that finds its ring full is dropped and counted, never waited
 /// for. Files are written under temporary names and renamed by Close().
 class Recorder {
  public:
-  Recorder(const std::filesystem::path& dir, int floors, int floor_every);
+  Recorder(const std::filesystem::path& dir, int floors);
   ~Recorder();
   void Add(const SampleRow& row);                       ///< loop thread only
   void AddFloors(std::uint64_t k, double t_s, const double* disp, const double* accel);
