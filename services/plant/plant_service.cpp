@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "amdtdc/common/alloc_counter.hpp"
 #include "amdtdc/common/realtime.hpp"
 
 namespace amdtdc::plant {
@@ -18,7 +17,6 @@ constexpr std::uint64_t kMaxWindBlock = 1000;
 constexpr std::int64_t kLockstepTimeoutNs = 10'000'000'000;
 constexpr double kLatencyBinUs = 10.0;
 constexpr std::size_t kLatencyBins = 2000;
-constexpr std::uint64_t kSteadyAfter = 1000;  // steps before the loop counts as steady
 
 }  // namespace
 
@@ -171,7 +169,7 @@ void PlantService::UpdateLatencyStats() {
 
 void PlantService::RunLockstep() {
   transport::CommandMsg cmd;
-  std::uint64_t alloc_base = 0;
+  service::AllocationMeter meter(counters_);
   const int every = setup_.output_every;
   for (std::uint64_t k = 0; k < steps_ && !service::StopRequested(); ++k) {
     if (!WaitForWind(k, true)) return;
@@ -206,10 +204,7 @@ void PlantService::RunLockstep() {
     // Floors of sample k+1 need the accelerations at the end of this period.
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
     plant_.Step(state_, cmd.force_n, wind, next_floors ? &floor_accel_ : nullptr);
-    if (k == kSteadyAfter) alloc_base = ThreadHeapAllocations();
-    if (k > kSteadyAfter && k % 1000 == 0) {
-      counters_.loop_allocations.store(ThreadHeapAllocations() - alloc_base,
-                                       std::memory_order_relaxed);
+    if (meter.Tick()) {
       counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
       UpdateLatencyStats();
     }
@@ -224,7 +219,8 @@ void PlantService::RunRealtime() {
   transport::CommandMsg cmd;
   std::vector<std::int64_t> published_ns(1024, 0);  // t_publish of recent samples
   std::vector<std::uint8_t> answered(1024, 1);
-  std::uint64_t alloc_base = 0, last_applied_k = 0;
+  service::AllocationMeter meter(counters_);
+  std::uint64_t last_applied_k = 0;
   bool any_applied = false;
   double force = 0.0;
   const int every = setup_.output_every;
@@ -292,10 +288,7 @@ void PlantService::RunRealtime() {
     Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1],
            k % static_cast<std::uint64_t>(every) == 0, latency_us >= 0 ? &on_time : nullptr);
     plant_.CompleteSample(state_, force, wind, next_floors ? &floor_accel_ : nullptr);
-    if (k == kSteadyAfter) alloc_base = ThreadHeapAllocations();
-    if (k > kSteadyAfter && k % 1000 == 0) {
-      counters_.loop_allocations.store(ThreadHeapAllocations() - alloc_base,
-                                       std::memory_order_relaxed);
+    if (meter.Tick()) {
       counters_.deadline_missed.store(command_deadline_.Total(rt::MonotonicNs()),
                                       std::memory_order_relaxed);
       UpdateLatencyStats();

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <string>
 
-#include "amdtdc/common/alloc_counter.hpp"
 #include "amdtdc/common/realtime.hpp"
 #include "amdtdc/service/service.hpp"
 
@@ -46,7 +45,7 @@ int RunRelay(const ServiceOptions& o, const RelaySpec& spec, Answer&& answer) {
   DeadlineCounter deadline(std::llround(spec.period_s * 1e9));
   In in{};
   Out out{};
-  std::uint64_t handled = 0, alloc_base = 0;
+  AllocationMeter meter(counters);
   while (!StopRequested()) {
     if (!input->Wait(std::chrono::milliseconds(100))) {
       if (StopDirected(*directives, o.name)) break;
@@ -61,10 +60,7 @@ int RunRelay(const ServiceOptions& o, const RelaySpec& spec, Answer&& answer) {
       output->Write(out);
       counters.samples_out.fetch_add(1, std::memory_order_relaxed);
       counters.k.store(in.k, std::memory_order_relaxed);
-      if (++handled == 1000) alloc_base = ThreadHeapAllocations();
-      if (handled > 1000 && handled % 1000 == 0) {
-        counters.loop_allocations.store(ThreadHeapAllocations() - alloc_base,
-                                        std::memory_order_relaxed);
+      if (meter.Tick()) {
         counters.deadline_missed.store(deadline.closed(), std::memory_order_relaxed);
       }
     }

@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "amdtdc/common/alloc_counter.hpp"
 #include "amdtdc/config/scenario.hpp"
 #include "amdtdc/transport/messages.hpp"
 #include "amdtdc/transport/participant.hpp"
@@ -65,6 +66,28 @@ struct Counters {
   std::string detail;
   std::mutex detail_mutex;
   void SetDetail(const std::string& d);
+};
+
+/// Counts a loop's heap allocations once it is steady (after its first `warmup` iterations)
+/// into counters.loop_allocations. Tick() once per iteration; it returns true every 1000
+/// steady iterations, when it has updated the count, so the caller can refresh its other
+/// statistics at the same pace. Only for executables that link amdtdc::alloc_counter.
+class AllocationMeter {
+ public:
+  explicit AllocationMeter(Counters& counters, std::uint64_t warmup = 1000)
+      : counters_(counters), warmup_(warmup) {}
+  bool Tick() {
+    if (++iterations_ == warmup_) base_ = ThreadHeapAllocations();
+    if (iterations_ <= warmup_ || iterations_ % 1000 != 0) return false;
+    counters_.loop_allocations.store(ThreadHeapAllocations() - base_, std::memory_order_relaxed);
+    return true;
+  }
+
+ private:
+  Counters& counters_;
+  std::uint64_t warmup_;
+  std::uint64_t iterations_ = 0;
+  std::uint64_t base_ = 0;
 };
 
 /// Publishes a HeartbeatMsg every `period` from a thread of its own.
