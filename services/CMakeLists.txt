@@ -19,3 +19,7 @@ amdtdc_add_service(NAME wind SOURCES wind/main.cpp)
 amdtdc_add_service(NAME supervisor SOURCES supervisor/main.cpp)
 
 add_subdirectory(cli)
+
+amdtdc_add_test(NAME service_test LABEL unit
+  SOURCES common/tests/deadline_counter_test.cpp
+  LIBS amdtdc::service)

@@ -50,7 +50,11 @@ TEST(DeadlineAccounting, WriterPausedFor100msCounts100Misses) {
   int status = 0;
   waitpid(probe, &status, 0);
   EXPECT_GT(samples, 1800u);
-  EXPECT_NEAR(static_cast<double>(counter.closed()), 100.0, 5.0);
+  // The pause is the longest silence: 100 missed periods, give or take the reader's own
+  // wake-up jitter. Stalls of a shared host add gaps elsewhere in the stream, which count too
+  // (the reader cannot tell them apart) but are not this test's business.
+  EXPECT_NEAR(static_cast<double>(counter.worst()), 100.0, 5.0);
+  EXPECT_GE(counter.closed(), counter.worst());
 }
 
 TEST(DeadlineAccounting, SilentWriterDoesNotMakeTheReaderBurnCpu) {

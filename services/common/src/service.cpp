@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 
@@ -128,7 +129,11 @@ std::uint64_t DeadlineCounter::Missed(std::int64_t gap_ns, std::int64_t period_n
 }
 
 void DeadlineCounter::OnSample(std::int64_t t_ns) {
-  if (last_ns_ >= 0) missed_ += Missed(t_ns - last_ns_, period_ns_);
+  if (last_ns_ >= 0) {
+    const std::uint64_t missed = Missed(t_ns - last_ns_, period_ns_);
+    missed_ += missed;
+    worst_ = std::max(worst_, missed);
+  }
   last_ns_ = t_ns;
 }
 

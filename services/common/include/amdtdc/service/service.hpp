@@ -118,6 +118,8 @@ class DeadlineCounter {
   explicit DeadlineCounter(std::int64_t period_ns) : period_ns_(period_ns) {}
   void OnSample(std::int64_t t_ns);
   std::uint64_t closed() const { return missed_; }
+  /// Most periods missed by a single closed gap (the longest silence seen so far).
+  std::uint64_t worst() const { return worst_; }
   std::uint64_t Pending(std::int64_t now_ns) const;
   std::uint64_t Total(std::int64_t now_ns) const { return missed_ + Pending(now_ns); }
 
@@ -126,6 +128,7 @@ class DeadlineCounter {
   std::int64_t period_ns_;
   std::int64_t last_ns_ = -1;
   std::uint64_t missed_ = 0;
+  std::uint64_t worst_ = 0;
 };
 
 /// Reports kStarting with `unmatched()` (what has not matched yet) as the heartbeat detail
