@@ -1,12 +1,15 @@
 #include "convert.hpp"
 
 #include <cstdint>
+#include <cstring>
 
 namespace amdtdc::transport::internal {
 namespace {
 
 constexpr std::uint8_t kMaxServiceState = static_cast<std::uint8_t>(ServiceState::kFailed);
-constexpr std::uint8_t kMaxDirectiveKind = static_cast<std::uint8_t>(DirectiveKind::kStop);
+constexpr std::uint8_t kMaxDirectiveKind = static_cast<std::uint8_t>(DirectiveKind::kActuatorMode);
+constexpr std::uint8_t kMaxEventKind = static_cast<std::uint8_t>(EventKind::kInfo);
+constexpr std::uint8_t kMaxMode = 3;  // safety::Mode::kSafe
 
 bool WindShapeOk(std::uint32_t count, std::uint16_t columns, std::size_t values) {
   return columns >= 1 &&
@@ -18,6 +21,39 @@ bool PlantStateShapeOk(std::size_t disp, std::size_t vel, std::size_t accel) {
 }
 
 bool StateOk(std::uint8_t s) { return s <= kMaxServiceState; }
+
+/// CRC-32 (IEEE 802.3, reflected) over the bytes of the values fed in, in order.
+class Crc {
+ public:
+  template <typename T>
+  Crc& Add(T value) {
+    unsigned char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof(T));
+    for (unsigned char b : bytes) {
+      crc_ ^= b;
+      for (int i = 0; i < 8; ++i) crc_ = (crc_ >> 1) ^ (0xEDB88320u & (0u - (crc_ & 1u)));
+    }
+    return *this;
+  }
+  std::uint32_t value() const { return ~crc_; }
+
+ private:
+  std::uint32_t crc_ = 0xFFFFFFFFu;
+};
+
+std::uint32_t CrcOf(const idl::Measurement& m) {
+  return Crc()
+      .Add(m.k()).Add(m.t_plant_ns()).Add(m.t_publish_ns()).Add(m.disp_m()).Add(m.vel_mps())
+      .Add(m.accel_mps2()).Add(m.applied_force_n()).Add(m.quality())
+      .value();
+}
+
+std::uint32_t CrcOf(const idl::Command& c) {
+  return Crc()
+      .Add(c.k()).Add(c.t_plant_ns()).Add(c.t_sensor_ns()).Add(c.t_publish_ns()).Add(c.force_n())
+      .Add(c.mode()).Add(c.source())
+      .value();
+}
 
 }  // namespace
 
@@ -51,6 +87,8 @@ bool ToIdl(const PlantOutputMsg& in, idl::PlantOutput& out) {
   out.accel_mps2(in.accel_mps2);
   out.applied_force_n(in.applied_force_n);
   out.stroke_m(in.stroke_m);
+  if (in.actuator_mode > kMaxMode) return false;
+  out.actuator_mode(in.actuator_mode);
   return true;
 }
 
@@ -62,6 +100,8 @@ bool FromIdl(const idl::PlantOutput& in, PlantOutputMsg& out) {
   out.accel_mps2 = in.accel_mps2();
   out.applied_force_n = in.applied_force_n();
   out.stroke_m = in.stroke_m();
+  if (in.actuator_mode() > kMaxMode) return false;
+  out.actuator_mode = in.actuator_mode();
   return true;
 }
 
@@ -74,10 +114,12 @@ bool ToIdl(const MeasurementMsg& in, idl::Measurement& out) {
   out.accel_mps2(in.accel_mps2);
   out.applied_force_n(in.applied_force_n);
   out.quality(in.quality);
+  out.crc(CrcOf(out));
   return true;
 }
 
 bool FromIdl(const idl::Measurement& in, MeasurementMsg& out) {
+  if (in.crc() != CrcOf(in)) return false;  // corrupted on the way
   out.k = in.k();
   out.t_plant_ns = in.t_plant_ns();
   out.t_publish_ns = in.t_publish_ns();
@@ -96,16 +138,20 @@ bool ToIdl(const CommandMsg& in, idl::Command& out) {
   out.t_publish_ns(in.t_publish_ns);
   out.force_n(in.force_n);
   out.mode(in.mode);
+  out.source(in.source);
+  out.crc(CrcOf(out));
   return true;
 }
 
 bool FromIdl(const idl::Command& in, CommandMsg& out) {
+  if (in.crc() != CrcOf(in)) return false;  // corrupted on the way
   out.k = in.k();
   out.t_plant_ns = in.t_plant_ns();
   out.t_sensor_ns = in.t_sensor_ns();
   out.t_publish_ns = in.t_publish_ns();
   out.force_n = in.force_n();
   out.mode = in.mode();
+  out.source = in.source();
   return true;
 }
 
@@ -151,6 +197,8 @@ bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out) {
   out.deadline_missed(in.deadline_missed);
   out.loop_allocations(in.loop_allocations);
   out.overruns(in.overruns);
+  if (in.mode > kMaxMode) return false;
+  out.mode(in.mode);
   out.latency_p50_us(in.latency_p50_us);
   out.latency_p99_us(in.latency_p99_us);
   out.latency_max_us(in.latency_max_us);
@@ -176,6 +224,8 @@ bool FromIdl(const idl::Heartbeat& in, HeartbeatMsg& out) {
   out.deadline_missed = in.deadline_missed();
   out.loop_allocations = in.loop_allocations();
   out.overruns = in.overruns();
+  if (in.mode() > kMaxMode) return false;
+  out.mode = in.mode();
   out.latency_p50_us = in.latency_p50_us();
   out.latency_p99_us = in.latency_p99_us();
   out.latency_max_us = in.latency_max_us();
@@ -214,6 +264,10 @@ bool ToIdl(const StatusMsg& in, idl::Status& out) {
     o.rejected(h.rejected);
     o.deadline_missed(h.deadline_missed);
   }
+  if (in.mode > kMaxMode) return false;
+  out.mode_reason() = in.mode_reason;
+  out.mode_since_s(in.mode_since_s);
+  out.alarms() = in.alarms;
   return true;
 }
 
@@ -221,6 +275,10 @@ bool FromIdl(const idl::Status& in, StatusMsg& out) {
   for (const idl::ServiceHealth& h : in.services()) {
     if (!StateOk(h.state())) return false;
   }
+  if (in.mode() > kMaxMode) return false;
+  out.mode_reason = in.mode_reason();
+  out.mode_since_s = in.mode_since_s();
+  out.alarms = in.alarms();
   out.t_ns = in.t_ns();
   out.seq = in.seq();
   out.mode = in.mode();
@@ -257,6 +315,9 @@ bool ToIdl(const DirectiveMsg& in, idl::Directive& out) {
   out.t_ns(in.t_ns);
   out.kind(kind);
   out.target() = in.target;
+  if (in.mode > kMaxMode) return false;
+  out.mode(in.mode);
+  out.reason() = in.reason;
   return true;
 }
 
@@ -266,6 +327,48 @@ bool FromIdl(const idl::Directive& in, DirectiveMsg& out) {
   out.t_ns = in.t_ns();
   out.kind = static_cast<DirectiveKind>(in.kind());
   out.target = in.target();
+  if (in.mode() > kMaxMode) return false;
+  out.mode = in.mode();
+  out.reason = in.reason();
+  return true;
+}
+
+bool ToIdl(const EventMsg& in, idl::Event& out) {
+  const auto kind = static_cast<std::uint8_t>(in.kind);
+  if (in.source.empty() || kind > kMaxEventKind || in.from_mode > kMaxMode ||
+      in.to_mode > kMaxMode) {
+    return false;
+  }
+  out.source() = in.source;
+  out.seq(in.seq);
+  out.t_ns(in.t_ns);
+  out.k(in.k);
+  out.t_s(in.t_s);
+  out.kind(kind);
+  out.code() = in.code;
+  out.from_mode(in.from_mode);
+  out.to_mode(in.to_mode);
+  out.value(in.value);
+  out.detail() = in.detail;
+  return true;
+}
+
+bool FromIdl(const idl::Event& in, EventMsg& out) {
+  if (in.source().empty() || in.kind() > kMaxEventKind || in.from_mode() > kMaxMode ||
+      in.to_mode() > kMaxMode) {
+    return false;
+  }
+  out.source = in.source();
+  out.seq = in.seq();
+  out.t_ns = in.t_ns();
+  out.k = in.k();
+  out.t_s = in.t_s();
+  out.kind = static_cast<EventKind>(in.kind());
+  out.code = in.code();
+  out.from_mode = in.from_mode();
+  out.to_mode = in.to_mode();
+  out.value = in.value();
+  out.detail = in.detail();
   return true;
 }
 

@@ -58,6 +58,11 @@ struct IdlOf<DirectiveMsg> {
   using Type = idl::Directive;
   using PubSub = idl::DirectivePubSubType;
 };
+template <>
+struct IdlOf<EventMsg> {
+  using Type = idl::Event;
+  using PubSub = idl::EventPubSubType;
+};
 
 /// Core -> IDL. Returns false (out unspecified) when the message is malformed: a wind block
 /// whose forces_n is not count × columns, plant-state vectors of different lengths, an enum
@@ -71,6 +76,7 @@ bool ToIdl(const PlantStateMsg& in, idl::PlantState& out);
 bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out);
 bool ToIdl(const StatusMsg& in, idl::Status& out);
 bool ToIdl(const DirectiveMsg& in, idl::Directive& out);
+bool ToIdl(const EventMsg& in, idl::Event& out);
 
 /// IDL -> core, with the same checks: false for a sample that must be rejected.
 bool FromIdl(const idl::WindBlock& in, WindBlockMsg& out);
@@ -81,5 +87,6 @@ bool FromIdl(const idl::PlantState& in, PlantStateMsg& out);
 bool FromIdl(const idl::Heartbeat& in, HeartbeatMsg& out);
 bool FromIdl(const idl::Status& in, StatusMsg& out);
 bool FromIdl(const idl::Directive& in, DirectiveMsg& out);
+bool FromIdl(const idl::Event& in, EventMsg& out);
 
 }  // namespace amdtdc::transport::internal

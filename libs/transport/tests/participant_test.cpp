@@ -25,14 +25,15 @@ auto Tie(const WindBlockMsg& m) {
 }
 auto Tie(const PlantOutputMsg& m) {
   return std::tie(m.k, m.t_publish_ns, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n,
-                  m.stroke_m);
+                  m.stroke_m, m.actuator_mode);
 }
 auto Tie(const MeasurementMsg& m) {
   return std::tie(m.k, m.t_plant_ns, m.t_publish_ns, m.disp_m, m.vel_mps, m.accel_mps2,
                   m.applied_force_n, m.quality);
 }
 auto Tie(const CommandMsg& m) {
-  return std::tie(m.k, m.t_plant_ns, m.t_sensor_ns, m.t_publish_ns, m.force_n, m.mode);
+  return std::tie(m.k, m.t_plant_ns, m.t_sensor_ns, m.t_publish_ns, m.force_n, m.mode,
+                  m.source);
 }
 auto Tie(const PlantStateMsg& m) {
   return std::tie(m.k, m.t_s, m.applied_force_n, m.disp_m, m.vel_mps, m.accel_mps2);
@@ -41,7 +42,7 @@ auto Tie(const HeartbeatMsg& m) {
   return std::tie(m.service, m.pid, m.seq, m.t_ns, m.state, m.detail, m.k, m.samples_in,
                   m.samples_out, m.rejected, m.late, m.lost, m.deadline_missed, m.loop_allocations,
                   m.overruns, m.latency_p50_us, m.latency_p99_us, m.latency_max_us, m.top_accel_mps2,
-                  m.force_n);
+                  m.force_n, m.mode);
 }
 auto Tie(const ServiceHealthMsg& m) {
   return std::tie(m.service, m.pid, m.state, m.alive, m.heartbeat_age_s, m.k, m.rejected,
@@ -51,9 +52,15 @@ bool operator==(const ServiceHealthMsg& a, const ServiceHealthMsg& b) { return T
 auto Tie(const StatusMsg& m) {
   return std::tie(m.t_ns, m.seq, m.mode, m.k, m.t_s, m.top_accel_mps2, m.force_n, m.late_commands,
                   m.lost_commands, m.deadline_missed, m.latency_p50_us, m.latency_p99_us,
-                  m.latency_max_us, m.services);
+                  m.latency_max_us, m.services, m.mode_reason, m.mode_since_s, m.alarms);
 }
-auto Tie(const DirectiveMsg& m) { return std::tie(m.seq, m.t_ns, m.kind, m.target); }
+auto Tie(const DirectiveMsg& m) {
+  return std::tie(m.seq, m.t_ns, m.kind, m.target, m.mode, m.reason);
+}
+auto Tie(const EventMsg& m) {
+  return std::tie(m.source, m.seq, m.t_ns, m.k, m.t_s, m.kind, m.code, m.from_mode, m.to_mode,
+                  m.value, m.detail);
+}
 
 namespace {
 
@@ -162,7 +169,7 @@ struct Case<PlantOutputMsg> {
   static constexpr const char* kTopic = kPlantOutputTopic;
   static constexpr const char* kWriter = profile::kLoopWriter;
   static constexpr const char* kReader = profile::kLoopReader;
-  static PlantOutputMsg Sample() { return {123456789012ull, -42, 0.01, -0.2, 3.5, -1234.5, 0.07}; }
+  static PlantOutputMsg Sample() { return {123456789012ull, -42, 0.01, -0.2, 3.5, -1234.5, 0.07, 3}; }
 };
 template <>
 struct Case<MeasurementMsg> {
@@ -176,7 +183,7 @@ struct Case<CommandMsg> {
   static constexpr const char* kTopic = kCommandTopic;
   static constexpr const char* kWriter = profile::kLoopWriter;
   static constexpr const char* kReader = profile::kLoopReader;
-  static CommandMsg Sample() { return {78, 1000, 2000, 3000, -5000.25, 3}; }
+  static CommandMsg Sample() { return {78, 1000, 2000, 3000, -5000.25, 1, 1}; }
 };
 template <>
 struct Case<PlantStateMsg> {
@@ -194,7 +201,7 @@ struct Case<HeartbeatMsg> {
   static constexpr const char* kReader = profile::kStatusReader;
   static HeartbeatMsg Sample() {
     return {"sensor", 4242, 17, 123456, ServiceState::kRunning, "all matched", 1000, 1001, 1002, 3,
-            4,        5,    6,  0,  2, 210.5, 480.25, 990.0, -0.125, 1234.5};
+            4,        5,    6,  0,  2, 210.5, 480.25, 990.0, -0.125, 1234.5, 2};
   }
 };
 template <>
@@ -206,6 +213,10 @@ struct Case<StatusMsg> {
     StatusMsg m{5, 6, 1, 7000, 7.0, -0.3, 800.0, 1, 2, 3, 110.5, 250.25, 900.0, {}};
     m.services = {{"plant", 11, ServiceState::kRunning, true, 0.05, 7000, 0, 1},
                   {"controller", 12, ServiceState::kFailed, false, 2.5, 6990, 4, 9}};
+    m.mode = 3;
+    m.mode_reason = "no valid command for 5 ms";
+    m.mode_since_s = 6.5;
+    m.alarms = {"command_timeout", "heartbeat_lost"};
     return m;
   }
 };
@@ -214,14 +225,27 @@ struct Case<DirectiveMsg> {
   static constexpr const char* kTopic = kDirectiveTopic;
   static constexpr const char* kWriter = profile::kDirectiveWriter;
   static constexpr const char* kReader = profile::kDirectiveReader;
-  static DirectiveMsg Sample() { return {3, 99, DirectiveKind::kStop, "*"}; }
+  static DirectiveMsg Sample() {
+    return {3, 99, DirectiveKind::kActuatorMode, "plant", 2, "measurement spike"};
+  }
+};
+template <>
+struct Case<EventMsg> {
+  static constexpr const char* kTopic = kEventTopic;
+  static constexpr const char* kWriter = profile::kEventWriter;
+  static constexpr const char* kReader = profile::kEventReader;
+  static EventMsg Sample() {
+    return {"supervisor", 4, 77, 5000, 5.0, EventKind::kTransition, "command_timeout", 1, 3,
+            5.25, "no valid command for 5 ms"};
+  }
 };
 
 template <typename Msg>
 class RoundTrip : public ::testing::Test {};
 
 using AllMessages = ::testing::Types<WindBlockMsg, PlantOutputMsg, MeasurementMsg, CommandMsg,
-                                     PlantStateMsg, HeartbeatMsg, StatusMsg, DirectiveMsg>;
+                                     PlantStateMsg, HeartbeatMsg, StatusMsg, DirectiveMsg,
+                                     EventMsg>;
 TYPED_TEST_SUITE(RoundTrip, AllMessages);
 
 TYPED_TEST(RoundTrip, EveryFieldArrivesUnchanged) {

@@ -20,6 +20,7 @@ inline constexpr const char* kPlantStateTopic = "amdtdc/plant_state";
 inline constexpr const char* kHeartbeatTopic = "amdtdc/heartbeat";
 inline constexpr const char* kStatusTopic = "amdtdc/status";
 inline constexpr const char* kDirectiveTopic = "amdtdc/directive";
+inline constexpr const char* kEventTopic = "amdtdc/event";
 
 /// A block of the wind load: forces on every floor for `count` consecutive steps from
 /// `first_k`. forces_n is row-major, `columns` values per step (1: the same on every floor).
@@ -41,6 +42,7 @@ struct PlantOutputMsg {
   double accel_mps2 = 0.0;        ///< top-floor acceleration sampled at t_k
   double applied_force_n = 0.0;   ///< actuator force acting at the acceleration sample
   double stroke_m = 0.0;          ///< AMD stroke (0 until the AMD hardware model exists)
+  std::uint8_t actuator_mode = 0; ///< the actuator guard's mode (safety::Mode)
 };
 
 /// The sensor's measurement of sample k: control::Measurement plus timing and quality.
@@ -62,7 +64,8 @@ struct CommandMsg {
   std::int64_t t_sensor_ns = 0;   ///< MeasurementMsg::t_publish_ns
   std::int64_t t_publish_ns = 0;  ///< when the controller published it
   double force_n = 0.0;
-  std::uint8_t mode = 0;          ///< 0 = normal control
+  std::uint8_t mode = 0;          ///< 0 = control, 1 = hold (the measurement was unusable)
+  std::uint8_t source = 0;        ///< 0 = primary controller, 1 = hot standby
 };
 
 /// Full plant state for dashboards, decimated.
@@ -105,6 +108,7 @@ struct HeartbeatMsg {
   double latency_max_us = 0.0;
   double top_accel_mps2 = 0.0;    ///< plant: last top-floor acceleration sample
   double force_n = 0.0;           ///< plant: force acting now
+  std::uint8_t mode = 0;          ///< its safety::Mode: plant = actuator guard, supervisor = system mode
 };
 
 /// Per-service health as the supervisor judges it.
@@ -135,11 +139,18 @@ struct StatusMsg {
   double latency_p99_us = 0.0;
   double latency_max_us = 0.0;
   std::vector<ServiceHealthMsg> services;
+  std::string mode_reason;        ///< why the system is in this mode
+  double mode_since_s = 0.0;      ///< simulated time of the last transition
+  std::vector<std::string> alarms;  ///< alarm codes active now
 };
 
 enum class DirectiveKind : std::uint8_t {
-  kStart = 0,  ///< begin the loop (plant) / control (controller)
-  kStop = 1,   ///< finish and exit cleanly
+  kStart = 0,   ///< begin the loop (plant) / control (controller)
+  kStop = 1,    ///< finish and exit cleanly
+  kArm = 2,     ///< operator → supervisor: STANDBY → ACTIVE
+  kSafe = 3,    ///< operator → supervisor: go SAFE and stay there until resumed
+  kResume = 4,  ///< operator → supervisor: leave SAFE or DEGRADED if every signal is clean
+  kActuatorMode = 5,  ///< supervisor → plant (actuator): take `mode`
 };
 
 /// Orders from the launcher or supervisor to services.
@@ -148,6 +159,30 @@ struct DirectiveMsg {
   std::int64_t t_ns = 0;
   DirectiveKind kind = DirectiveKind::kStart;
   std::string target;             ///< service name, or "*" for all
+  std::uint8_t mode = 0;          ///< kActuatorMode: the safety::Mode to take
+  std::string reason;             ///< why (logged, shown by `amdtdc ctl status`)
+};
+
+enum class EventKind : std::uint8_t {
+  kAlarm = 0,       ///< a health signal fired (code says which); repeated while it persists
+  kTransition = 1,  ///< a mode changed (from_mode → to_mode)
+  kFault = 2,       ///< a fault was injected (fault-injection runs only)
+  kInfo = 3,        ///< anything else worth a line in the record
+};
+
+/// Something that happened, from any service (reliable; the record of a run's safety story).
+struct EventMsg {
+  std::string source;             ///< "plant", "controller", "supervisor", "launcher", ...
+  std::uint64_t seq = 0;
+  std::int64_t t_ns = 0;
+  std::uint64_t k = 0;            ///< sample number when it happened
+  double t_s = 0.0;               ///< simulated time when it happened
+  EventKind kind = EventKind::kInfo;
+  std::string code;               ///< e.g. "command_timeout", "measurement_spike"
+  std::uint8_t from_mode = 0;     ///< kTransition
+  std::uint8_t to_mode = 0;
+  double value = 0.0;             ///< the offending value, if any
+  std::string detail;
 };
 
 }  // namespace amdtdc::transport

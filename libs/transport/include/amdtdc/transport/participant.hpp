@@ -33,6 +33,8 @@ inline constexpr const char* kStatusWriter = "status_writer";  ///< heartbeat, s
 inline constexpr const char* kStatusReader = "status_reader";
 inline constexpr const char* kDirectiveWriter = "directive_writer";
 inline constexpr const char* kDirectiveReader = "directive_reader";
+inline constexpr const char* kEventWriter = "event_writer";  ///< alarms, transitions, faults: reliable
+inline constexpr const char* kEventReader = "event_reader";
 }  // namespace profile
 
 struct ParticipantOptions {
