@@ -1,4 +1,4 @@
-foreach(lib common model wind control config sim report transport)
+foreach(lib common model wind control safety config sim report transport record)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})
   endif()

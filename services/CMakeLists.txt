@@ -9,14 +9,16 @@ target_link_libraries(amdtdc_service
 function(amdtdc_add_service)
   cmake_parse_arguments(S "" "NAME" "SOURCES" ${ARGN})
   add_executable(amdtdc-${S_NAME} ${S_SOURCES})
-  target_link_libraries(amdtdc-${S_NAME} PRIVATE amdtdc::service amdtdc::sim amdtdc::alloc_counter)
+  target_link_libraries(amdtdc-${S_NAME} PRIVATE amdtdc::service amdtdc::sim amdtdc::safety amdtdc::alloc_counter)
 endfunction()
 
 amdtdc_add_service(NAME plant SOURCES plant/main.cpp plant/plant_service.cpp plant/record.cpp)
 amdtdc_add_service(NAME sensor SOURCES sensor/main.cpp)
 amdtdc_add_service(NAME controller SOURCES controller/main.cpp)
 amdtdc_add_service(NAME wind SOURCES wind/main.cpp)
-amdtdc_add_service(NAME supervisor SOURCES supervisor/main.cpp)
+amdtdc_add_service(NAME supervisor SOURCES supervisor/main.cpp supervisor/machine.cpp)
+amdtdc_add_service(NAME recorder SOURCES recorder/main.cpp recorder/recorder_service.cpp)
+target_link_libraries(amdtdc-recorder PRIVATE amdtdc::record)
 
 add_subdirectory(cli)
 

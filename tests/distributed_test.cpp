@@ -64,7 +64,7 @@ TEST(Launch, DiscoveryTimeoutNamesTheMissingService) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("discovery timed out after 3 s"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("amdtdc-sensor sent no heartbeat"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("amdtdc-plant is waiting for a reader of plant outputs (sensor)"),
+  EXPECT_NE(r.output.find("amdtdc-controller is waiting for a writer of measurements (sensor)"),
             std::string::npos)
       << r.output;
 }

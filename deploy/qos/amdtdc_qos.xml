@@ -309,6 +309,51 @@
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
+    <!--
+      amdtdc-recorder on the loop topics, either pacing: every sample, and never a cost to the
+      loop. BEST_EFFORT matches both the best-effort realtime writers and the reliable lockstep
+      ones, and sends no ACKNACKs, so a recorder that falls behind can neither make a writer
+      wait nor make it resend (a reliable reader would hold the lockstep writers' KEEP_LAST
+      history hostage to its own pace). The price: a sample the network drops is not repaired;
+      on one host that does not happen while the socket buffer has room.
+    -->
+    <data_reader profile_name="recorder_loop_reader">
+      <topic>
+        <!-- Deep: the recorder's taker runs at normal priority beside the SCHED_FIFO loop and
+             may be descheduled for a while; lockstep bursts thousands of samples a second.
+             4096 samples = 4 s of realtime or ~0.5 s of lockstep before the oldest is
+             overwritten (the recorder counts that as missing_k in index.json). -->
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4096</depth>
+        </historyQos>
+        <!-- Explicit: the defaults (max_samples_per_instance 400) are below the depth. -->
+        <resourceLimitsQos>
+          <max_samples>4096</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4096</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <!-- VOLATILE: matches every writer; the lockstep writers' TRANSIENT_LOCAL history is
+             not handed over (it would be a few stale samples from before the recorder joined). -->
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <!-- No requested deadline: see loop_reader (the 2.9 timer storms at 1 ms). -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <!-- Fixed-size types: 256 samples allocated up front, more (up to 4096) only if a
+           backlog builds. -->
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
     <!-- Dashboards, recorders, the launcher: any topic, never allowed to push back. -->
     <data_reader profile_name="monitor_reader">
       <topic>

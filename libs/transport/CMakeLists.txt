@@ -3,16 +3,17 @@
 add_library(amdtdc_transport
   src/participant.cpp
   src/endpoints.cpp
-  src/convert.cpp)
+  src/convert.cpp
+  src/fault_layer.cpp)
 add_library(amdtdc::transport ALIAS amdtdc_transport)
 target_include_directories(amdtdc_transport PUBLIC include PRIVATE src)
-target_link_libraries(amdtdc_transport PRIVATE amdtdc::idl fastrtps fastcdr)
+target_link_libraries(amdtdc_transport PRIVATE amdtdc::common amdtdc::idl fastrtps fastcdr)
 target_compile_definitions(amdtdc_transport PRIVATE
   AMDTDC_QOS_SOURCE_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/amdtdc_qos.xml")
 
 # rejected_test.cpp plays a malformed peer with a raw Fast DDS writer, hence idl and fastrtps.
 amdtdc_add_test(NAME transport_test LABEL integration
-  SOURCES tests/participant_test.cpp tests/rejected_test.cpp
+  SOURCES tests/participant_test.cpp tests/rejected_test.cpp tests/fault_layer_test.cpp
   LIBS amdtdc::transport amdtdc::idl fastrtps fastcdr Threads::Threads)
 
 # Measurement probe for the QoS and transport choices (README.md); not a test.

@@ -6,7 +6,12 @@ add_executable(amdtdc
   cmd_wind.cpp
   cmd_fit.cpp
   cmd_launch.cpp
-  launch_process.cpp)
-target_link_libraries(amdtdc PRIVATE amdtdc::report amdtdc::sim amdtdc::transport spdlog::spdlog
+  cmd_record.cpp
+  cmd_ctl.cpp
+  launch_process.cpp
+  launch_faults.cpp)
+target_link_libraries(amdtdc PRIVATE amdtdc::report amdtdc::sim amdtdc::transport amdtdc::safety
+  spdlog::spdlog
   CLI11::CLI11)
+target_link_libraries(amdtdc PRIVATE amdtdc::record)
 target_compile_definitions(amdtdc PRIVATE AMDTDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "amdtdc/common/csv.hpp"
+#include "amdtdc/common/fault_spec.hpp"
 #include "amdtdc/common/error.hpp"
 #include "amdtdc/common/realtime.hpp"
 #include "amdtdc/report/figures.hpp"
@@ -18,13 +19,14 @@
 #include "amdtdc/transport/participant.hpp"
 #include "commands.hpp"
 #include "launch.hpp"
+#include "launch_faults.hpp"
 
 namespace amdtdc::cli {
 namespace {
 
 namespace fs = std::filesystem;
 using transport::ServiceState;
-const char* const kServices[] = {"wind", "plant", "sensor", "controller", "supervisor"};
+const char* const kCoreServices[] = {"wind", "plant", "sensor", "controller", "supervisor"};
 
 std::atomic<int> g_signal{0};
 void OnSignal(int s) { g_signal.store(s); }
@@ -47,16 +49,17 @@ struct Heard {
   }
 };
 
-std::string Missing(const Heard& heard, int domain, const fs::path& logs) {
+std::string Missing(const Heard& heard, const std::vector<std::string>& services, int domain,
+                    const fs::path& logs) {
   std::string out;
-  for (const char* s : kServices) {
+  for (const std::string& s : services) {
     std::string item;
     auto it = heard.last.find(s);
     if (it == heard.last.end()) {
-      item = "amdtdc-" + std::string(s) + " sent no heartbeat on domain " +
-             std::to_string(domain) + " (see " + (logs / (std::string(s) + ".log")).string() + ")";
+      item = "amdtdc-" + s + " sent no heartbeat on domain " + std::to_string(domain) +
+             " (see " + (logs / (s + ".log")).string() + ")";
     } else if (!heard.Ready(s)) {
-      item = "amdtdc-" + std::string(s) + " is " +
+      item = "amdtdc-" + s + " is " +
              (it->second.detail.empty() ? std::string("not ready") : it->second.detail);
     }
     if (!item.empty()) out += (out.empty() ? "" : "; ") + item;
@@ -115,6 +118,29 @@ int Launch(const LaunchOptions& o) {
   if (std::find(o.external.begin(), o.external.end(), "plant") != o.external.end()) {
     throw InputError("--external plant: the plant must run here, its record makes the results");
   }
+  std::vector<fault::FaultSpec> faults;
+  for (const std::string& f : o.faults) faults.push_back(fault::ParseFaultSpec(f));
+  if (!faults.empty() && o.mode != "realtime") {
+    throw InputError("--fault needs --mode realtime: lockstep waits for every sample, so a "
+                     "faulty service only stalls it");
+  }
+  if (o.standby && o.mode != "realtime") {
+    throw InputError("--standby needs --mode realtime: in lockstep one controller answers each "
+                     "sample");
+  }
+  for (const fault::FaultSpec& f : faults) {
+    if (f.at_s >= o.duration_s) {
+      throw InputError("--fault '" + f.text + "': at " + std::to_string(f.at_s) +
+                       " s, not before the end of the run (--duration " +
+                       std::to_string(o.duration_s) + ")");
+    }
+  }
+  if (!faults.empty() && !std::isfinite(setup.actuator.force_limit_n)) {
+    throw InputError("--fault: actuator.force_limit_n is .inf, but the fail-safe's bounds are "
+                     "relative to the force limit: set one, e.g. --set actuator.force_limit_n=150000");
+  }
+  FaultRun fault_run(faults, setup.dt_s);
+  fault_run.ExportToChildren();
   const fs::path dir = o.out;
   PrepareOutDir(dir);
   const fs::path logs = dir / "logs";
@@ -136,15 +162,27 @@ int Launch(const LaunchOptions& o) {
     common.push_back(s);
   }
   if (o.scenario.allow_unstable) common.push_back("--allow-unstable");
+  std::vector<std::string> services(std::begin(kCoreServices), std::end(kCoreServices));
+  if (o.standby) services.push_back("controller-standby");
+  if (o.record) services.push_back("recorder");
   ProcessGroup group;
-  for (const char* s : kServices) {
+  for (const std::string& s : services) {
     if (std::find(o.external.begin(), o.external.end(), s) != o.external.end()) continue;
     std::vector<std::string> args = common;
-    if (std::string(s) == "plant") {
+    std::string exe;
+    if (s == "plant") {
       args.push_back("--out");
       args.push_back((dir / "plant").string());
+      if (o.arm) args.push_back("--armed");
+    } else if (s == "recorder") {
+      args.push_back("--out");
+      args.push_back((dir / "recording").string());
+    } else if (s == "controller-standby") {
+      args.push_back("--role");
+      args.push_back("standby");
+      exe = "amdtdc-controller";
     }
-    group.Start(s, args, (logs / (std::string(s) + ".log")).string());
+    group.Start(s, args, (logs / (s + ".log")).string(), exe);
   }
   std::printf("started %zu processes on domain %d (%s, %g s): ", group.children().size(),
               o.domain, o.mode.c_str(), o.duration_s);
@@ -159,6 +197,16 @@ int Launch(const LaunchOptions& o) {
                                                                transport::profile::kStatusReader);
   auto directives = participant.MakeWriter<transport::DirectiveMsg>(
       transport::kDirectiveTopic, transport::profile::kDirectiveWriter);
+  auto events_in = participant.MakeReader<transport::EventMsg>(transport::kEventTopic,
+                                                               transport::profile::kEventReader);
+  auto events_out = participant.MakeWriter<transport::EventMsg>(transport::kEventTopic,
+                                                                transport::profile::kEventWriter);
+  // Only a fault run follows the loop sample by sample (to inject at the right time).
+  std::unique_ptr<transport::Reader<transport::PlantOutputMsg>> outputs;
+  if (fault_run.active()) {
+    outputs = participant.MakeReader<transport::PlantOutputMsg>(transport::kPlantOutputTopic,
+                                                                transport::profile::kMonitorReader);
+  }
 
   auto fail = [&](const std::string& why) {
     group.StopAll(3000);
@@ -180,10 +228,10 @@ int Launch(const LaunchOptions& o) {
   while (true) {
     if (const int s = check_children()) return 128 + s;
     heard.Take(*heartbeats);
-    if (Missing(heard, o.domain, logs).empty()) break;
+    if (Missing(heard, services, o.domain, logs).empty()) break;
     if (Seconds(t_discovery) > o.discovery_timeout_s) {
       fail("discovery timed out after " + std::to_string(static_cast<int>(o.discovery_timeout_s)) +
-           " s: " + Missing(heard, o.domain, logs));
+           " s: " + Missing(heard, services, o.domain, logs));
     }
     heartbeats->Wait(std::chrono::milliseconds(50));
   }
@@ -203,18 +251,28 @@ int Launch(const LaunchOptions& o) {
   const double print_every_s = tty ? 0.25 : 5.0;
   const double run_timeout_s = o.mode == "realtime" ? o.duration_s + 30.0 : 1e9;
   transport::StatusMsg status;
+  transport::PlantOutputMsg output;
+  double t_loop_s = 0.0;
   while (true) {
     if (const int s = check_children()) return 128 + s;
     heard.Take(*heartbeats);
     while (statuses->Take(status)) {
     }
+    while (outputs && outputs->Take(output)) t_loop_s = static_cast<double>(output.k) * setup.dt_s;
+    fault_run.TakeEvents(*events_in);
+    fault_run.Poll(t_loop_s, group, *events_out);
+    if (fault_run.PlantGone(group)) break;
     if (heard.last["plant"].state == ServiceState::kFinished) break;
     if (Seconds(last_print) >= print_every_s) {
       Progress(status, o.duration_s, tty);
       last_print = std::chrono::steady_clock::now();
     }
     if (Seconds(t_run) > run_timeout_s) fail("the plant did not finish in time");
-    heartbeats->Wait(std::chrono::milliseconds(50));
+    if (outputs) {
+      outputs->Wait(std::chrono::milliseconds(2));
+    } else {
+      heartbeats->Wait(std::chrono::milliseconds(50));
+    }
   }
   const double run_wall_s = Seconds(t_run);
   heard.Take(*heartbeats);
@@ -222,7 +280,10 @@ int Launch(const LaunchOptions& o) {
 
   // 3. Stop: STOP to everyone; they delete their DDS entities and exit 0.
   std::map<std::string, double> peak_rss_mb;
-  for (const auto& c : group.children()) peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
+  for (const auto& c : group.children()) {
+    if (c.running) peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
+  }
+  fault_run.Finish(group);
 
   transport::DirectiveMsg stop = start;
   stop.seq = 2;
@@ -230,8 +291,10 @@ int Launch(const LaunchOptions& o) {
   directives->Write(stop);
   if (!group.WaitAll(5000)) group.StopAll(3000);
   for (const auto& c : group.children()) {
-    if (c.exit_code != 0 || c.signal != 0) fail(Died(c));
+    if (!c.expected_exit && (c.exit_code != 0 || c.signal != 0)) fail(Died(c));
   }
+  fault_run.TakeEvents(*events_in);
+  if (fault_run.plant_killed()) return fault_run.WritePlantLostSummary(dir, o.mode, o.domain);
 
   // 4. Results: the plant's record beside the uncontrolled twin computed here.
   const NumericTable rec = ReadNumericCsv(dir / "plant" / "plant.csv");
@@ -312,6 +375,8 @@ int Launch(const LaunchOptions& o) {
         j.Integer("plant_overruns", static_cast<long long>(plant.overruns));
         j.Number("steps_per_s", static_cast<double>(rec.rows()) / run_wall_s);
         j.EndObject();
+        fault_run.WriteJson(j, rec, recording.uncontrolled.top_accel_full_mps2,
+                            setup.actuator.force_limit_n);
       });
 
   // 5. The results table.
@@ -336,6 +401,7 @@ int Launch(const LaunchOptions& o) {
               static_cast<unsigned long long>(plant.deadline_missed),
               static_cast<unsigned long long>(plant.rejected),
               static_cast<unsigned long long>(plant.overruns));
+  fault_run.PrintTable();
   std::printf("wrote %s/{summary.json,timeseries.csv,psd.csv%s}, logs in %s/\n",
               dir.string().c_str(), o.figures ? ",timeseries.png,psd.png" : "",
               logs.string().c_str());

@@ -56,12 +56,41 @@ struct LaunchOptions {
   double discovery_timeout_s = 20.0;
   bool figures = true;
   std::vector<std::string> external;  ///< services started elsewhere (another host)
+  bool record = false;     ///< also run amdtdc-recorder into OUT/recording
+  bool standby = false;    ///< also run a hot-standby controller
+  bool arm = true;         ///< arm the supervisor when the loop starts (else: amdtdc ctl arm)
+  std::vector<std::string> faults;  ///< --fault SPEC, repeatable (realtime only)
+};
+
+struct CtlOptions {
+  std::string action;  ///< status, arm, safe, resume
+  int domain = 0;
+  double timeout_s = 3.0;
+};
+
+struct RecordingCsvOptions {
+  std::string dir;  ///< a folder amdtdc-recorder wrote
+  std::string out;  ///< empty: dir
+};
+
+struct ReplayOptions {
+  std::string dir;
+  int domain = 0;
+  double speed = 1.0;
+  bool fast = false;             ///< no pacing: as fast as the writers take them
+  bool with_directives = false;  ///< also replay directives (they start and stop live services)
 };
 
 int Simulate(const SimulateOptions& o);
+/// Operator's console to the supervisor (cmd_ctl.cpp).
+int Ctl(const CtlOptions& o);
 /// Starts the five services as processes, runs them, writes the results (cmd_launch.cpp).
 int Launch(const LaunchOptions& o);
 int Sweep(const SweepOptions& o);
+/// A recording as CSV files, one per topic (cmd_record.cpp).
+int RecordingCsv(const RecordingCsvOptions& o);
+/// Republishes a recording in receive-time order (cmd_record.cpp).
+int Replay(const ReplayOptions& o);
 int ReproducePaper(const ReproduceOptions& o);
 int ExportWind(const WindOptions& o);
 int FitBuilding(const FitOptions& o);

@@ -16,14 +16,25 @@ class ProcessGroup {
     int exit_code = 0;     ///< if it exited
     int signal = 0;        ///< if a signal ended it
     std::string log_file;  ///< its stdout and stderr
+    std::string exe;       ///< executable name, e.g. "amdtdc-controller"
+    std::vector<std::string> args;
+    bool expected_exit = false;  ///< ended by an injected fault: not a failure
   };
 
   ~ProcessGroup();
   /// Starts build/bin/amdtdc-NAME ARGS... with output to log_file; dies with the launcher.
+  /// exe: the executable's name if not amdtdc-NAME. A restarted service's log is appended to.
   void Start(const std::string& name, const std::vector<std::string>& args,
-             const std::string& log_file);
-  /// Reaps children that have ended; returns the first one found that ended since the last call.
+             const std::string& log_file, const std::string& exe = {});
+  /// Reaps children that have ended; returns the first one found that ended since the last
+  /// call and was not expected to (see Kill).
   const Child* Reap();
+  /// The running child called name, or nullptr.
+  Child* Find(const std::string& name);
+  /// Sends sig to the running child `name` (SIGKILL marks its end as expected). False if none.
+  bool Signal(const std::string& name, int sig);
+  /// SIGKILL to `name`, then starts it again with the same arguments.
+  void Restart(const std::string& name);
   /// SIGTERM to every running child, then waits up to grace_ms, then SIGKILL.
   void StopAll(int grace_ms);
   /// Waits up to timeout_ms for every child to end by itself; true if they did.

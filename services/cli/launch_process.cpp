@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <fstream>
@@ -29,8 +30,11 @@ std::string ExeDir() {
 ProcessGroup::~ProcessGroup() { StopAll(2000); }
 
 void ProcessGroup::Start(const std::string& name, const std::vector<std::string>& args,
-                         const std::string& log_file) {
-  const std::string exe = ExeDir() + "/amdtdc-" + name;
+                         const std::string& log_file, const std::string& exe_name) {
+  const std::string program = exe_name.empty() ? "amdtdc-" + name : exe_name;
+  const std::string exe = ExeDir() + "/" + program;
+  const bool again = std::any_of(children_.begin(), children_.end(),
+                                 [&](const Child& c) { return c.name == name; });
   if (access(exe.c_str(), X_OK) != 0) {
     throw std::runtime_error(exe + " not found: build it with deploy/setup.sh");
   }
@@ -42,7 +46,7 @@ void ProcessGroup::Start(const std::string& name, const std::vector<std::string>
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);
-    const int fd = open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = open(log_file.c_str(), O_WRONLY | O_CREAT | (again ? O_APPEND : O_TRUNC), 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
@@ -56,7 +60,34 @@ void ProcessGroup::Start(const std::string& name, const std::vector<std::string>
     execv(exe.c_str(), argv.data());
     _exit(127);
   }
-  children_.push_back(Child{name, pid, true, 0, 0, log_file});
+  children_.push_back(Child{name, pid, true, 0, 0, log_file, program, args, false});
+}
+
+ProcessGroup::Child* ProcessGroup::Find(const std::string& name) {
+  for (Child& c : children_) {
+    if (c.running && c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+bool ProcessGroup::Signal(const std::string& name, int sig) {
+  Child* c = Find(name);
+  if (c == nullptr) return false;
+  if (sig == SIGKILL) c->expected_exit = true;
+  return kill(c->pid, sig) == 0;
+}
+
+void ProcessGroup::Restart(const std::string& name) {
+  Child* c = Find(name);
+  if (c == nullptr) return;
+  c->expected_exit = true;
+  kill(c->pid, SIGKILL);
+  int status = 0;
+  waitpid(c->pid, &status, 0);
+  c->running = false;
+  c->signal = SIGKILL;
+  const Child copy = *c;
+  Start(copy.name, copy.args, copy.log_file, copy.exe);
 }
 
 const ProcessGroup::Child* ProcessGroup::Reap() {
@@ -68,7 +99,7 @@ const ProcessGroup::Child* ProcessGroup::Reap() {
       c.running = false;
       if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
       if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
-      if (!first) first = &c;
+      if (!first && !c.expected_exit) first = &c;
     }
   }
   return first;

@@ -75,10 +75,46 @@ int main(int argc, char** argv) {
                      "seconds to wait for every reader and writer to match (default 20)")
       ->check(CLI::PositiveNumber);
   launch->add_flag("!--no-figures", lo.figures, "skip the PNG figures");
+  launch->add_flag("--record", lo.record,
+                   "also record every loop and status topic with amdtdc-recorder into OUT/recording");
+  launch->add_flag("--standby", lo.standby,
+                   "also run a hot-standby controller that takes over if the primary dies");
+  launch->add_flag("!--no-arm", lo.arm,
+                   "start with the actuator in STANDBY (arm later with amdtdc ctl arm)");
+  launch->add_option("--fault", lo.faults,
+                     "inject a fault (realtime, repeatable), e.g. controller:kill@10, "
+                     "sensor:dropout@5+1, command:drop=10%@5+2 (docs/safety.md lists them)");
   launch->add_option("--external", lo.external,
                      "a service started elsewhere (e.g. on another host): wait for it, do not "
                      "start it (repeatable)")
       ->check(CLI::IsMember({"wind", "plant", "sensor", "controller", "supervisor"}));
+
+  amdtdc::cli::CtlOptions co;
+  auto* ctl = app.add_subcommand("ctl", "operator's console: status of a running system, arm, "
+                                        "safe, resume");
+  ctl->add_option("action", co.action, "status | arm | safe | resume")
+      ->required()
+      ->check(CLI::IsMember({"status", "arm", "safe", "resume"}));
+  ctl->add_option("--domain", co.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  ctl->add_option("--timeout", co.timeout_s, "seconds to wait for the supervisor (default 3)")
+      ->check(CLI::PositiveNumber);
+
+  amdtdc::cli::RecordingCsvOptions rco;
+  auto* recording_csv = app.add_subcommand(
+      "recording-csv", "convert a recording (amdtdc-recorder, launch --record) to CSV files");
+  recording_csv->add_option("dir", rco.dir, "the recording folder")->required();
+  recording_csv->add_option("--out", rco.out, "output folder (default: the recording folder)");
+
+  amdtdc::cli::ReplayOptions rpo;
+  auto* replay = app.add_subcommand(
+      "replay", "republish a recording on a domain at its original pace (directives excluded)");
+  replay->add_option("dir", rpo.dir, "the recording folder")->required();
+  replay->add_option("--domain", rpo.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  replay->add_option("--speed", rpo.speed, "pace factor (default 1: as recorded)")
+      ->check(CLI::PositiveNumber);
+  replay->add_flag("--fast", rpo.fast, "no pacing: as fast as possible");
+  replay->add_flag("--with-directives", rpo.with_directives,
+                   "also replay directives (START/STOP would drive any live services)");
 
   amdtdc::cli::FitOptions fo;
   auto* fit = app.add_subcommand(
@@ -100,6 +136,9 @@ int main(int argc, char** argv) {
     if (*reproduce) return amdtdc::cli::ReproducePaper(rp);
     if (*wind) return amdtdc::cli::ExportWind(wo);
     if (*fit) return amdtdc::cli::FitBuilding(fo);
+    if (*recording_csv) return amdtdc::cli::RecordingCsv(rco);
+    if (*replay) return amdtdc::cli::Replay(rpo);
+    if (*ctl) return amdtdc::cli::Ctl(co);
   } catch (const amdtdc::InputError& e) {
     std::fprintf(stderr, "amdtdc: error: %s\n", e.what());
     return 2;

@@ -1,22 +1,165 @@
 // amdtdc-controller: the TDC law (libs/control) on the measurement stream, one command per
-// sample.
+// sample, behind a plausibility monitor (libs/safety). Run twice, as `--role primary` and
+// `--role standby`, for a hot standby: both compute every command; the actuator applies the
+// standby's only when the primary has fallen silent (docs/safety.md).
 #include <spdlog/spdlog.h>
 
 #include <cmath>
 
 #include "amdtdc/common/realtime.hpp"
 #include "amdtdc/control/tdc.hpp"
-#include "amdtdc/service/relay.hpp"
+#include "amdtdc/safety/measurement_monitor.hpp"
+#include "amdtdc/service/service.hpp"
 #include "amdtdc/sim/setup.hpp"
 
 namespace {
 
 using namespace amdtdc;
 
-bool Usable(const transport::MeasurementMsg& m) {
-  return m.quality == 0 && std::isfinite(m.disp_m) && std::isfinite(m.vel_mps) &&
-         std::isfinite(m.accel_mps2) && std::isfinite(m.applied_force_n);
+safety::MonitorParams MonitorFrom(const config::Scenario& s) {
+  safety::MonitorParams p;
+  p.max_abs_accel_mps2 = s.safety.max_accel_mps2;
+  p.max_abs_force_n = s.safety.reject_factor * s.actuator.force_limit_n;
+  p.spike_mps2 = s.safety.spike_mps2;
+  p.stuck_samples = s.safety.stuck_samples;
+  p.gap_ns = std::llround(s.safety.measurement_gap_s * 1e9);
+  p.readmit_ns = std::llround(s.safety.readmit_s * 1e9);
+  safety::Validate(p);
+  return p;
 }
+
+class ControllerService {
+ public:
+  ControllerService(const service::ServiceOptions& o, const config::Scenario& scenario,
+                    const sim::SimSetup& setup)
+      : o_(o),
+        dt_s_(scenario.sim.dt_s),
+        source_(o.role == "standby" ? 1 : 0),
+        participant_({o.domain, "amdtdc-" + o.name, o.qos_file}),
+        input_(participant_.MakeReader<transport::MeasurementMsg>(
+            transport::kMeasurementTopic, service::LoopReaderProfile(o.pacing))),
+        output_(participant_.MakeWriter<transport::CommandMsg>(
+            transport::kCommandTopic, service::LoopWriterProfile(o.pacing))),
+        directives_(participant_.MakeReader<transport::DirectiveMsg>(
+            transport::kDirectiveTopic, transport::profile::kDirectiveReader)),
+        heartbeat_(participant_, o.name, counters_),
+        events_(participant_, o.name, scenario.sim.dt_s),
+        controller_(setup.tdc),
+        monitor_(MonitorFrom(scenario)),
+        deadline_(std::llround(scenario.sim.dt_s * 1e9)),
+        gap_ms_(scenario.safety.measurement_gap_s * 1e3) {}
+
+  int Run() {
+    auto unmatched = [&] {
+      std::string missing;
+      if (input_->MatchedWriters() < 1) missing += "a writer of measurements (sensor); ";
+      if (output_->MatchedReaders() < 1) missing += "a reader of commands (plant); ";
+      return missing;
+    };
+    if (!service::WaitForStart(*directives_, o_.name, counters_, unmatched)) return 0;
+    counters_.state.store(transport::ServiceState::kRunning);
+    counters_.mode.store(1);
+    spdlog::info("controlling as the {} (command source {})", o_.role, source_);
+
+    const auto poll = std::chrono::nanoseconds(std::llround(gap_ms_ * 1e6 / 2));
+    transport::MeasurementMsg in{};
+    transport::CommandMsg cmd{};
+    service::AllocationMeter meter(counters_);
+    std::uint64_t since_directives = 0;
+    while (!service::StopRequested()) {
+      if (!input_->Wait(poll)) {
+        if (service::StopDirected(*directives_, o_.name)) break;
+        OnSilence();
+        continue;
+      }
+      while (input_->Take(in)) {
+        Answer(in, cmd);
+        cmd.t_publish_ns = rt::MonotonicNs();
+        output_->Write(cmd);
+        counters_.samples_out.fetch_add(1, std::memory_order_relaxed);
+        if (meter.Tick()) {
+          counters_.deadline_missed.store(deadline_.closed(), std::memory_order_relaxed);
+        }
+      }
+      if (++since_directives >= 100) {
+        since_directives = 0;
+        if (service::StopDirected(*directives_, o_.name)) break;
+      }
+    }
+    return 0;
+  }
+
+ private:
+  /// No measurement within half the gap time: a gap once it lasts safety.measurement_gap_s.
+  void OnSilence() {
+    const std::int64_t now = rt::MonotonicNs();
+    counters_.deadline_missed.store(deadline_.Total(now), std::memory_order_relaxed);
+    // Lockstep runs on sample time: a pause of the wall clock is not a gap.
+    if (o_.pacing == service::Pacing::kLockstep) return;
+    if (monitor_.CheckGap(now) || monitor_.active() == safety::SampleFault::kGap) {
+      events_.Alarm(last_k_, "measurement_gap", gap_ms_,
+                    "no measurement for more than " + Format(gap_ms_) +
+                        " ms: is amdtdc-sensor running?");
+      resync_ = true;
+    }
+  }
+
+  /// Measurement k → command k. An implausible measurement is answered by holding the last
+  /// command (flagged hold), counted, and reported as an alarm.
+  void Answer(const transport::MeasurementMsg& m, transport::CommandMsg& cmd) {
+    const std::int64_t now = rt::MonotonicNs();
+    deadline_.OnSample(now);
+    counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
+    counters_.k.store(m.k, std::memory_order_relaxed);
+    last_k_ = m.k;
+    cmd.k = m.k;
+    cmd.t_plant_ns = m.t_plant_ns;
+    cmd.t_sensor_ns = m.t_publish_ns;
+    cmd.source = source_;
+    const safety::SampleVerdict v = monitor_.Check(
+        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, now);
+    if (!v.usable) {
+      counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+      cmd.force_n = state_.last_command_n;
+      cmd.mode = 1;
+      const std::string what = safety::SampleFaultName(v.fault);
+      events_.Alarm(m.k, "measurement_" + what, m.accel_mps2,
+                    "measurement of sample " + std::to_string(m.k) + " is " + what +
+                        " (accel " + Format(m.accel_mps2) + " m/s²): command held");
+      return;
+    }
+    // After a gap or a restart, take up from the force acting at this sample (the
+    // time-aligned pair), so that the paper's form also resumes without a jump.
+    if (resync_) {
+      state_.last_command_n = m.applied_force_n;
+      resync_ = false;
+    }
+    cmd.force_n = controller_.Update(
+        state_, control::Measurement{static_cast<std::int64_t>(m.k), m.disp_m, m.vel_mps,
+                                     m.accel_mps2, m.applied_force_n});
+    cmd.mode = 0;
+  }
+
+  static std::string Format(double v) { return fmt::format("{:.3g}", v); }
+
+  const service::ServiceOptions& o_;
+  double dt_s_;
+  std::uint8_t source_;
+  transport::Participant participant_;
+  std::unique_ptr<transport::Reader<transport::MeasurementMsg>> input_;
+  std::unique_ptr<transport::Writer<transport::CommandMsg>> output_;
+  std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
+  service::Counters counters_;
+  service::HeartbeatPublisher heartbeat_;
+  service::EventPublisher events_;
+  const control::TdcController controller_;
+  control::TdcState state_;
+  safety::MeasurementMonitor monitor_;
+  service::DeadlineCounter deadline_;
+  double gap_ms_;
+  std::uint64_t last_k_ = 0;
+  bool resync_ = true;
+};
 
 }  // namespace
 
@@ -24,6 +167,7 @@ int main(int argc, char** argv) {
   service::ServiceOptions o;
   o.name = "controller";
   if (int rc = service::ParseOptions(argc, argv, o); rc >= 0) return rc;
+  if (o.role == "standby") o.name = "controller-standby";
   return service::RunService(o, [&] {
     const config::Scenario scenario = service::LoadScenario(o);
     // The building is built here only to resolve b̂ (bhat_over_b) and to refuse b̂ ≤ b/2
@@ -34,30 +178,7 @@ int main(int argc, char** argv) {
     spdlog::info("scenario {}:\n{}", scenario.file.string(), scenario.Describe());
     spdlog::info("b̂ = {} 1/kg (b̂/b = {})", setup.tdc.bhat_per_kg,
                  setup.tdc.bhat_per_kg / setup.b_true_per_kg);
-    const control::TdcController controller(setup.tdc);
-    control::TdcState state;
-    // Measurement k → command k. An unusable measurement is answered by holding the last
-    // command (the plant waits for one per sample in lockstep) and counted.
-    auto command = [&](const transport::MeasurementMsg& m, transport::CommandMsg& cmd) {
-      cmd.k = m.k;
-      cmd.t_plant_ns = m.t_plant_ns;
-      cmd.t_sensor_ns = m.t_publish_ns;
-      cmd.mode = 0;
-      if (!Usable(m)) {
-        cmd.force_n = state.last_command_n;
-        return false;
-      }
-      cmd.force_n = controller.Update(
-          state, control::Measurement{static_cast<std::int64_t>(m.k), m.disp_m, m.vel_mps,
-                                      m.accel_mps2, m.applied_force_n});
-      return true;
-    };
-    const service::RelaySpec spec{"amdtdc-controller",
-                                  transport::kMeasurementTopic,
-                                  transport::kCommandTopic,
-                                  "a writer of measurements (sensor)",
-                                  "a reader of commands (plant)",
-                                  scenario.sim.dt_s};
-    return service::RunRelay<transport::MeasurementMsg, transport::CommandMsg>(o, spec, command);
+    ControllerService service(o, scenario, setup);
+    return service.Run();
   });
 }

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     spdlog::info("scenario {}:\n{}", scenario.file.string(), scenario.Describe());
     amdtdc::transport::Participant participant({o.domain, "amdtdc-plant", o.qos_file});
     amdtdc::service::Counters counters;
-    amdtdc::plant::PlantService plant(o, setup, participant, counters);
+    amdtdc::plant::PlantService plant(o, setup, scenario.safety, participant, counters);
     amdtdc::service::HeartbeatPublisher heartbeat(participant, o.name, counters);
     return plant.Run();
   });

@@ -21,6 +21,7 @@ constexpr std::size_t kLatencyBins = 2000;
 }  // namespace
 
 PlantService::PlantService(const service::ServiceOptions& options, const sim::SimSetup& setup,
+                           const config::SafetyConfig& safety,
                            transport::Participant& participant, service::Counters& counters)
     : options_(options),
       setup_(setup),
@@ -40,6 +41,9 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
       directives_(participant.MakeReader<transport::DirectiveMsg>(
           transport::kDirectiveTopic, transport::profile::kDirectiveReader)),
       command_deadline_(period_ns_),
+      safety_(safety),
+      events_(participant, "plant", setup.dt_s),
+      twin_(plant_.InitialState()),
       floor_accel_(Eigen::VectorXd::Zero(setup.building.dofs())),
       latency_histogram_(kLatencyBins, 0) {
   const auto columns = static_cast<std::uint64_t>(setup.wind.columns());
@@ -50,6 +54,119 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
   block_.forces_n.reserve(kMaxWindBlock * columns);
   if (!options.out.empty()) {
     recorder_ = std::make_unique<Recorder>(options.out, setup.building.dofs());
+  }
+  // Without a force limit the guard still refuses non-finite commands; its limit is then so
+  // large that it never acts.
+  const double limit = std::isfinite(setup.actuator.force_limit_n) ? setup.actuator.force_limit_n
+                                                                   : 1e15;
+  guard_params_.force_limit_n = limit;
+  guard_params_.degraded_fraction = safety.degraded_force_fraction;
+  guard_params_.reject_factor = safety.reject_factor;
+  guard_params_.timeout_ns = std::llround(safety.command_timeout_s * 1e9);
+  guard_params_.ramp_ns = std::llround(safety.ramp_s * 1e9);
+  guard_params_.blend_ns = std::llround(safety.blend_s * 1e9);
+  guard_params_.takeover_ns = std::llround(safety.takeover_s * 1e9);
+  safety::Validate(guard_params_);
+}
+
+void PlantService::NoteMode(std::uint64_t k, const std::string& code, const std::string& detail) {
+  const safety::Mode m = guard_->mode();
+  counters_.mode.store(static_cast<std::uint8_t>(m), std::memory_order_relaxed);
+  if (m == reported_mode_) return;
+  spdlog::info("actuator {} → {} at sample {}: {}", safety::ModeName(reported_mode_),
+               safety::ModeName(m), k, detail);
+  events_.Transition(k, static_cast<double>(k) * setup_.dt_s,
+                     static_cast<std::uint8_t>(reported_mode_), static_cast<std::uint8_t>(m),
+                     code, detail);
+  reported_mode_ = m;
+}
+
+void PlantService::TakeDirectives(std::uint64_t k, std::int64_t now_ns) {
+  transport::DirectiveMsg d;
+  while (directives_->Take(d)) {
+    if (d.target != "*" && d.target != options_.name) continue;
+    if (d.kind == transport::DirectiveKind::kStop) stop_directed_ = true;
+    if (d.kind != transport::DirectiveKind::kActuatorMode) continue;
+    guard_->Direct(static_cast<safety::Mode>(d.mode), now_ns);
+    // A latched SAFE is carried in the heartbeat, for a supervisor that restarts.
+    counters_.SetDetail(guard_->mode() == safety::Mode::kSafe ? d.reason : std::string());
+    NoteMode(k, "directive", "directed by the supervisor: " + d.reason);
+  }
+}
+
+safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint64_t k,
+                                    std::int64_t t_rx) {
+  const safety::Verdict v = guard_->OnCommand({cmd.k, cmd.force_n, cmd.source}, k, t_rx);
+  if (v.reject != safety::Reject::kNone) {
+    counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+    const std::string why = safety::RejectName(v.reject);
+    events_.Alarm(k, "command_" + why, cmd.force_n,
+                  "command for sample " + std::to_string(cmd.k) + " rejected (" + why +
+                      ") at sample " + std::to_string(k));
+  } else {
+    period_valid_ = 1;
+  }
+  if (v.took_over) {
+    const bool standby = cmd.source == 1;
+    events_.Send({"", 0, 0, k, static_cast<double>(k) * setup_.dt_s, transport::EventKind::kInfo,
+                  standby ? "standby_takeover" : "primary_regained", 0, 0,
+                  static_cast<double>(cmd.source),
+                  standby ? "the hot-standby controller's commands are applied"
+                          : "the primary controller's commands are applied again"});
+    spdlog::warn("sample {}: {} controller owns the actuator", k, standby ? "standby" : "primary");
+  }
+  if (v.applied) period_source_ = cmd.source;
+  return v;
+}
+
+void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out,
+                         const double* wind) {
+  if (guard_->Check(now_ns)) {
+    NoteMode(k, "command_timeout",
+             "no valid command for " + std::to_string(guard_params_.timeout_ns / 1'000'000) +
+                 " ms: force ramping to zero");
+  }
+  const std::int64_t last = guard_->last_valid_ns();
+  if (guard_->mode() == safety::Mode::kSafe && guard_->tripped_at_ns() >= 0 &&
+      (last < 0 || now_ns - last >= guard_params_.timeout_ns)) {
+    events_.Alarm(k, "command_timeout", static_cast<double>(now_ns - last) * 1e-6,
+                  "no valid command for " +
+                      std::to_string(guard_params_.timeout_ns / 1'000'000) +
+                      " ms: the actuator is SAFE (is amdtdc-controller running?)");
+  }
+  // Commands the transport refused (CRC mismatch: corrupted on the way).
+  if (const std::uint64_t r = commands_->rejected(); r != reader_rejected_seen_) {
+    counters_.rejected.fetch_add(r - reader_rejected_seen_, std::memory_order_relaxed);
+    reader_rejected_seen_ = r;
+    events_.Alarm(k, "command_corrupt", static_cast<double>(r),
+                  "a command failed its CRC check and was discarded");
+  }
+  guard_->EndPeriod();
+  if (const std::uint64_t sat = guard_->saturated_periods(); sat != saturated_seen_) {
+    saturated_seen_ = sat;
+    ++saturated_run_;
+    if (static_cast<double>(saturated_run_) * setup_.dt_s >= safety_.saturation_alarm_s) {
+      events_.Alarm(k, "force_saturated", static_cast<double>(saturated_run_) * setup_.dt_s,
+                    "the force has been at its limit for " +
+                        std::to_string(static_cast<double>(saturated_run_) * setup_.dt_s) + " s");
+    }
+  } else {
+    saturated_run_ = 0;
+  }
+  // Divergence: the closed loop beyond the uncontrolled twin's envelope (with a floor for
+  // the first seconds, when both are nearly still).
+  plant_.Step(twin_, 0.0, wind, nullptr);
+  twin_envelope_mps2_ = std::max(twin_envelope_mps2_, std::abs(plant_.Output(twin_).accel_mps2));
+  const double bound = safety_.divergence_factor * std::max(twin_envelope_mps2_, 0.05);
+  if (std::abs(out.accel_mps2) > bound) {
+    events_.Alarm(k, "divergence", out.accel_mps2,
+                  "top-floor acceleration beyond " + std::to_string(safety_.divergence_factor) +
+                      " × the uncontrolled envelope");
+  }
+  if (wind_missing_ != wind_missing_seen_) {
+    wind_missing_seen_ = wind_missing_;
+    events_.Alarm(k, "wind_missing", static_cast<double>(wind_missing_),
+                  "no wind load for this sample: holding the last one (is amdtdc-wind running?)");
   }
 }
 
@@ -118,6 +235,7 @@ void PlantService::Publish(std::uint64_t k, std::int64_t t_publish_ns) {
   m.vel_mps = o.vel_mps;
   m.accel_mps2 = o.accel_mps2;
   m.applied_force_n = o.applied_force_n;
+  m.actuator_mode = static_cast<std::uint8_t>(guard_->mode());
   outputs_->Write(m);
   counters_.samples_out.fetch_add(1, std::memory_order_relaxed);
 }
@@ -133,6 +251,9 @@ void PlantService::Record(std::uint64_t k, const sim::PlantOutput& out, double c
   const double t_s = static_cast<double>(k) * setup_.dt_s;
   SampleRow row{k, t_s, out.accel_mps2, out.disp_m, out.vel_mps, out.applied_force_n,
                 command_force, latency_us, wind_top};
+  row.actuator_mode = static_cast<int>(guard_->mode());
+  row.command_valid = period_valid_;
+  row.command_source = period_source_;
   if (cmd && cmd->k == k) {  // the hops of command k, from the times it carries
     row.sensor_us = static_cast<double>(cmd->t_sensor_ns - cmd->t_plant_ns) * 1e-3;
     row.controller_us = static_cast<double>(cmd->t_publish_ns - cmd->t_plant_ns) * 1e-3;
@@ -171,7 +292,12 @@ void PlantService::RunLockstep() {
   transport::CommandMsg cmd;
   service::AllocationMeter meter(counters_);
   const int every = setup_.output_every;
-  for (std::uint64_t k = 0; k < steps_ && !service::StopRequested(); ++k) {
+  for (std::uint64_t k = 0; k < steps_ && !service::StopRequested() && !stop_directed_; ++k) {
+    // Lockstep time is sample time: the guard's clock advances one period per step.
+    const std::int64_t now = static_cast<std::int64_t>(k) * period_ns_;
+    TakeDirectives(k, now);
+    period_valid_ = 0;
+    period_source_ = -1;
     if (!WaitForWind(k, true)) return;
     const sim::PlantOutput out = plant_.Output(state_);
     const std::int64_t t_pub = rt::MonotonicNs();
@@ -197,13 +323,15 @@ void PlantService::RunLockstep() {
       commands_->Wait(std::chrono::milliseconds(50));
     }
     const double latency_us = static_cast<double>(rt::MonotonicNs() - t_pub) * 1e-3;
+    Judge(cmd, k, now);
+    const double force = guard_->Force(now);
     const double* wind = WindRow(k);
     const bool floors_due = k % static_cast<std::uint64_t>(every) == 0;
-    Record(k, out, std::isfinite(cmd.force_n) ? cmd.force_n : 0.0, latency_us,
-           wind[setup_.wind.columns() - 1], floors_due, &cmd);
+    Watch(k, now, out, wind);
+    Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1], floors_due, &cmd);
     // Floors of sample k+1 need the accelerations at the end of this period.
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
-    plant_.Step(state_, cmd.force_n, wind, next_floors ? &floor_accel_ : nullptr);
+    plant_.Step(state_, force, wind, next_floors ? &floor_accel_ : nullptr);
     if (meter.Tick()) {
       counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
       UpdateLatencyStats();
@@ -220,12 +348,12 @@ void PlantService::RunRealtime() {
   std::vector<std::int64_t> published_ns(1024, 0);  // t_publish of recent samples
   std::vector<std::uint8_t> answered(1024, 1);
   service::AllocationMeter meter(counters_);
-  std::uint64_t last_applied_k = 0;
-  bool any_applied = false;
   double force = 0.0;
   const int every = setup_.output_every;
   std::int64_t t0 = rt::MonotonicNs() + 2'000'000;
-  for (std::uint64_t k = 0; k < steps_ && !service::StopRequested(); ++k) {
+  // The watchdog starts with the clock (not while the wind was buffered).
+  guard_ = std::make_unique<safety::ActuatorGuard>(guard_params_, guard_->mode(), t0);
+  for (std::uint64_t k = 0; k < steps_ && !service::StopRequested() && !stop_directed_; ++k) {
     std::int64_t tick = t0 + static_cast<std::int64_t>(k) * period_ns_;
     rt::SleepUntilNs(tick);
     // Woken more than half a period late, the host stalled this process: slip the schedule
@@ -237,6 +365,10 @@ void PlantService::RunRealtime() {
       counters_.overruns.fetch_add(1, std::memory_order_relaxed);
     }
     const std::int64_t next_tick = tick + period_ns_;
+    TakeDirectives(k, tick);
+    period_valid_ = 0;
+    period_source_ = -1;
+    force = guard_->Force(tick);
     WaitForWind(k, false);
     const sim::PlantOutput out = plant_.Output(state_);
     // A sample still unanswered 1024 periods later is lost.
@@ -258,19 +390,17 @@ void PlantService::RunRealtime() {
         const std::int64_t t_rx = rt::MonotonicNs();
         counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
         command_deadline_.OnSample(t_rx);
-        if (cmd.k > k || k - cmd.k >= answered.size() ||
-            (any_applied && cmd.k <= last_applied_k)) {
-          counters_.rejected.fetch_add(1, std::memory_order_relaxed);  // future, stale, repeated
-          continue;
-        }
+        const safety::Verdict v = Judge(cmd, k, t_rx);
+        if (v.reject != safety::Reject::kNone) continue;  // non-finite, implausible, future, stale, repeated
+        if (cmd.k > k || k - cmd.k >= answered.size()) continue;
+        const bool counted = answered[cmd.k % answered.size()] != 0;
+        answered[cmd.k % answered.size()] = 1;
+        if (!v.applied || counted) continue;  // held by the guard (SAFE, STANDBY, standby source)
         const auto idx = static_cast<int>(std::clamp<std::int64_t>(
             (t_rx - tick) * kSubsteps / period_ns_, pos, kSubsteps));
         plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(idx - pos)], force, wind);
         pos = idx;
-        force = plant_.Limit(state_, cmd.force_n);
-        last_applied_k = cmd.k;
-        any_applied = true;
-        answered[cmd.k % answered.size()] = 1;
+        force = guard_->Force(t_rx);
         if (cmd.k == k) {
           latency_us = static_cast<double>(t_rx - t_pub) * 1e-3;
           on_time = cmd;
@@ -284,6 +414,7 @@ void PlantService::RunRealtime() {
       }
     }
     plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(kSubsteps - pos)], force, wind);
+    Watch(k, next_tick, out, wind);
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
     Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1],
            k % static_cast<std::uint64_t>(every) == 0, latency_us >= 0 ? &on_time : nullptr);
@@ -307,6 +438,15 @@ int PlantService::Run() {
     return 0;
   }
   counters_.state.store(ServiceState::kRunning);
+  // The guard's clock: sample time in lockstep, the monotonic clock in realtime.
+  const std::int64_t t_start =
+      options_.pacing == service::Pacing::kLockstep ? 0 : rt::MonotonicNs();
+  guard_ = std::make_unique<safety::ActuatorGuard>(
+      guard_params_, options_.armed ? safety::Mode::kActive : safety::Mode::kStandby, t_start);
+  reported_mode_ = guard_->mode();
+  counters_.mode.store(static_cast<std::uint8_t>(reported_mode_));
+  spdlog::info("actuator starts {} (force limit {} N)", safety::ModeName(reported_mode_),
+               guard_params_.force_limit_n);
   spdlog::info("running {} steps ({} s) in {} pacing", steps_, steps_ * setup_.dt_s,
                options_.pacing == service::Pacing::kLockstep ? "lockstep" : "realtime");
   if (options_.pacing == service::Pacing::kLockstep) {
@@ -317,6 +457,9 @@ int PlantService::Run() {
   UpdateLatencyStats();
   counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
   counters_.rejected.fetch_add(static_cast<std::uint64_t>(state_.rejected_commands));
+  if (guard_->standby_ignored() > 0) {
+    spdlog::info("{} commands of the hot standby were not needed", guard_->standby_ignored());
+  }
   if (recorder_ && !recorder_->Close()) {
     throw std::runtime_error(options_.out + ": writing the plant record failed (disk full?)");
   }
@@ -329,7 +472,8 @@ int PlantService::Run() {
   spdlog::info("done: {} steps, {} late, {} lost, {} rejected commands", counters_.k.load() + 1,
                counters_.late.load(), counters_.lost.load(), counters_.rejected.load());
   counters_.state.store(ServiceState::kFinished);
-  while (!service::StopRequested() && !service::StopDirected(*directives_, options_.name)) {
+  while (!stop_directed_ && !service::StopRequested() &&
+         !service::StopDirected(*directives_, options_.name)) {
     directives_->Wait(std::chrono::milliseconds(50));
   }
   return 0;

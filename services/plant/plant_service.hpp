@@ -3,6 +3,7 @@
 #include <memory>
 #include <vector>
 
+#include "amdtdc/safety/actuator_guard.hpp"
 #include "amdtdc/service/service.hpp"
 #include "amdtdc/sim/plant.hpp"
 #include "amdtdc/sim/setup.hpp"
@@ -17,12 +18,18 @@ namespace amdtdc::plant {
 ///   realtime: 1 kHz on the wall clock with absolute-time waits; a command takes effect when
 ///             it arrives (at 1 µs resolution within the period); late and lost commands are
 ///             counted, never waited for.
+/// Every command passes the actuator guard (libs/safety): the local fail-safe that needs no
+/// supervisor (no valid command for safety.command_timeout_s → SAFE, force ramped to zero),
+/// command plausibility, the force limit, and the hot standby's takeover. The plant also
+/// raises the alarms only it can see: command timeout and rejections, force saturation,
+/// divergence beyond its uncontrolled twin's envelope, missing wind.
 /// In a real building this process is replaced by the DAQ and the actuator driver: the topics
 /// stay the same.
 class PlantService {
  public:
   PlantService(const service::ServiceOptions& options, const sim::SimSetup& setup,
-               transport::Participant& participant, service::Counters& counters);
+               const config::SafetyConfig& safety, transport::Participant& participant,
+               service::Counters& counters);
   /// Runs until every step is done or stop is requested. Returns the exit code.
   int Run();
 
@@ -38,6 +45,13 @@ class PlantService {
   void AddLatency(double latency_us);
   void UpdateLatencyStats();
   std::string Unmatched() const;
+  /// Actuator-mode directives from the supervisor (and a STOP, remembered for the end).
+  void TakeDirectives(std::uint64_t k, std::int64_t now_ns);
+  /// Passes a command through the guard; returns its verdict, raises alarms for rejections.
+  safety::Verdict Judge(const transport::CommandMsg& cmd, std::uint64_t k, std::int64_t t_rx);
+  /// Once per period: the guard's watchdog, saturation, divergence, wind, corrupt commands.
+  void Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out, const double* wind);
+  void NoteMode(std::uint64_t k, const std::string& code, const std::string& detail);
 
   const service::ServiceOptions& options_;
   const sim::SimSetup& setup_;
@@ -52,6 +66,21 @@ class PlantService {
   std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
   std::unique_ptr<Recorder> recorder_;
   service::DeadlineCounter command_deadline_;
+  const config::SafetyConfig& safety_;
+  safety::GuardParams guard_params_;
+  std::unique_ptr<safety::ActuatorGuard> guard_;
+  service::EventPublisher events_;
+  safety::Mode reported_mode_ = safety::Mode::kStandby;
+  bool stop_directed_ = false;
+  // Uncontrolled twin under the same wind: the envelope the divergence detector compares with.
+  sim::PlantState twin_;
+  double twin_envelope_mps2_ = 0.0;
+  std::uint64_t saturated_run_ = 0;
+  std::uint64_t saturated_seen_ = 0;
+  std::uint64_t reader_rejected_seen_ = 0;
+  std::uint64_t wind_missing_seen_ = 0;
+  int period_valid_ = 0;
+  int period_source_ = -1;
 
   // Wind rows received and not yet used: a ring of `wind_capacity_` rows.
   std::vector<double> wind_ring_;

@@ -33,7 +33,8 @@ Recorder::Recorder(const std::filesystem::path& dir, int floors)
     throw std::runtime_error(dir_.string() + ": cannot write the plant record (plant.csv)");
   }
   std::fputs("k,t_s,top_accel_mps2,top_disp_m,top_vel_mps,force_applied_n,force_command_n,"
-             "latency_us,wind_top_n,sensor_us,controller_us\n", plant_file_);
+             "latency_us,wind_top_n,sensor_us,controller_us,actuator_mode,command_valid,"
+             "command_source\n", plant_file_);
   std::string h = "k,t_s";
   for (int i = 1; i <= floors; ++i) h += ",x" + std::to_string(i) + "_m";
   for (int i = 1; i <= floors; ++i) h += ",a" + std::to_string(i) + "_mps2";
@@ -92,6 +93,10 @@ void Recorder::Drain() {
                      r.controller_us}) {
       line += ',';
       Put(line, v);
+    }
+    for (int v : {r.actuator_mode, r.command_valid, r.command_source}) {
+      line += ',';
+      line += std::to_string(v);
     }
     line += '\n';
     std::fwrite(line.data(), 1, line.size(), plant_file_);

@@ -24,6 +24,9 @@ struct SampleRow {
   double wind_top_n = 0.0;       ///< wind force on the top floor over period k
   double sensor_us = -1.0;       ///< output k published → measurement k published (sensor hop)
   double controller_us = -1.0;   ///< output k published → command k published (up to controller)
+  int actuator_mode = 1;         ///< the actuator guard's safety::Mode at the end of period k
+  int command_valid = 0;         ///< 1 if a valid command (any sample number) arrived in period k
+  int command_source = -1;       ///< source of the last command applied in period k, −1 none
 };
 
 /// The record of a plant run, written by a thread of its own so that the 1 kHz loop never

@@ -1,80 +1,247 @@
-// amdtdc-supervisor: tracks every service's health from its heartbeats and the loop
-// statistics, and publishes a status (TRANSIENT_LOCAL: dashboards joining late get the latest).
+// amdtdc-supervisor: the system's mode (STANDBY, ACTIVE, DEGRADED, SAFE; docs/safety.md). It
+// watches every service's heartbeat, the plant's output stream and the alarms every service
+// raises, directs the actuator accordingly, takes operators' requests (`amdtdc ctl`), and
+// publishes its status (TRANSIENT_LOCAL: dashboards joining late get the latest). A restarted
+// supervisor takes up the mode the actuator is in, without tripping the loop.
 #include <spdlog/spdlog.h>
 
 #include <map>
 
 #include "amdtdc/common/realtime.hpp"
 #include "amdtdc/service/service.hpp"
+#include "machine.hpp"
 
 namespace {
 
 using namespace amdtdc;
-constexpr std::int64_t kHeartbeatTimeoutNs = 500'000'000;  // 5 missed heartbeats
+using safety::Mode;
 const char* const kServices[] = {"wind", "plant", "sensor", "controller"};
+const char* const kOptional[] = {"controller-standby", "recorder"};
+constexpr const char* kLatchedPrefix = "[latched] ";
 
 struct Tracked {
   transport::HeartbeatMsg last;
   std::int64_t received_ns = -1;
 };
 
-int RunSupervisor(const service::ServiceOptions& o, double dt_s) {
-  transport::Participant participant({o.domain, "amdtdc-supervisor", o.qos_file});
-  auto heartbeats = participant.MakeReader<transport::HeartbeatMsg>(
-      transport::kHeartbeatTopic, transport::profile::kStatusReader);
-  auto status_writer = participant.MakeWriter<transport::StatusMsg>(
-      transport::kStatusTopic, transport::profile::kStatusWriter);
-  auto directives = participant.MakeReader<transport::DirectiveMsg>(
-      transport::kDirectiveTopic, transport::profile::kDirectiveReader);
-  service::Counters counters;
-  service::HeartbeatPublisher heartbeat(participant, o.name, counters);
-  std::map<std::string, Tracked> tracked;
-  for (const char* s : kServices) tracked[s];
-  counters.state.store(transport::ServiceState::kRunning);
+class Supervisor {
+ public:
+  Supervisor(const service::ServiceOptions& o, const config::Scenario& s)
+      : o_(o),
+        dt_s_(s.sim.dt_s),
+        safety_(s.safety),
+        participant_({o.domain, "amdtdc-supervisor", o.qos_file}),
+        heartbeats_(participant_.MakeReader<transport::HeartbeatMsg>(
+            transport::kHeartbeatTopic, transport::profile::kStatusReader)),
+        outputs_(participant_.MakeReader<transport::PlantOutputMsg>(
+            transport::kPlantOutputTopic, transport::profile::kMonitorReader)),
+        events_in_(participant_.MakeReader<transport::EventMsg>(transport::kEventTopic,
+                                                                transport::profile::kEventReader)),
+        directives_(participant_.MakeReader<transport::DirectiveMsg>(
+            transport::kDirectiveTopic, transport::profile::kDirectiveReader)),
+        status_writer_(participant_.MakeWriter<transport::StatusMsg>(
+            transport::kStatusTopic, transport::profile::kStatusWriter)),
+        directive_writer_(participant_.MakeWriter<transport::DirectiveMsg>(
+            transport::kDirectiveTopic, transport::profile::kDirectiveWriter)),
+        heartbeat_(participant_, o.name, counters_),
+        events_(participant_, o.name, s.sim.dt_s),
+        started_ns_(rt::MonotonicNs()),
+        machine_(std::llround(s.safety.readmit_s * 1e9), Mode::kStandby, "starting", false,
+                 started_ns_) {
+    for (const char* name : kServices) tracked_[name];
+  }
 
-  transport::HeartbeatMsg hb;
-  transport::StatusMsg status;
-  std::int64_t next_status = rt::MonotonicNs();
-  while (!service::StopRequested()) {
-    heartbeats->Wait(std::chrono::milliseconds(20));
-    while (heartbeats->Take(hb)) {
-      counters.samples_in.fetch_add(1, std::memory_order_relaxed);
-      if (hb.service == o.name) continue;
-      auto it = tracked.find(hb.service);
-      if (it == tracked.end()) {
-        counters.rejected.fetch_add(1, std::memory_order_relaxed);  // not a service of ours
+  int Run() {
+    counters_.state.store(transport::ServiceState::kRunning);
+    Recover();
+    std::int64_t next_status = 0, next_tick = 0;
+    while (!service::StopRequested()) {
+      outputs_->Wait(std::chrono::milliseconds(5));
+      const std::int64_t now = rt::MonotonicNs();
+      TakeOutputs(now);
+      TakeHeartbeats(now);
+      if (TakeDirectives(now)) break;
+      TakeEvents(now);
+      if (now >= next_tick) {
+        next_tick = now + 10'000'000;
+        Apply(machine_.Tick(HealthNow(now), now), now);
+      }
+      if (now >= next_status) {
+        next_status = now + 100'000'000;  // 10 Hz, and at once on every transition
+        PublishStatus(now);
+      }
+    }
+    return 0;
+  }
+
+ private:
+  /// A supervisor that starts while the loop runs (a restart) takes the actuator's mode.
+  void Recover() {
+    const std::int64_t until = started_ns_ + 300'000'000;
+    while (rt::MonotonicNs() < until && !service::StopRequested()) {
+      heartbeats_->Wait(std::chrono::milliseconds(20));
+      const std::int64_t now = rt::MonotonicNs();
+      TakeHeartbeats(now);
+      TakeOutputs(now);
+      if (have_output_) break;
+    }
+    const Tracked& plant = tracked_["plant"];
+    if (plant.received_ns < 0 || plant.last.state != transport::ServiceState::kRunning) {
+      spdlog::info("no loop running yet: STANDBY");
+      return;
+    }
+    const Mode m = have_output_ ? actuator_ : static_cast<Mode>(plant.last.mode);
+    const bool latched = plant.last.detail.rfind(kLatchedPrefix, 0) == 0;
+    machine_ = supervisor::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), m,
+                                             "taken up from the actuator after a supervisor start",
+                                             latched, rt::MonotonicNs());
+    spdlog::warn("the loop is already running: taking up the actuator's mode {}{}",
+                 safety::ModeName(m), latched ? " (latched)" : "");
+    events_.Send({"", 0, 0, last_k_, EstimatedTime(rt::MonotonicNs()),
+                  transport::EventKind::kInfo, "supervisor_recovered", 0,
+                  static_cast<std::uint8_t>(m), 0.0,
+                  std::string("took up the actuator's mode ") + safety::ModeName(m)});
+  }
+
+  void TakeOutputs(std::int64_t now) {
+    transport::PlantOutputMsg m;
+    while (outputs_->Take(m)) {
+      have_output_ = true;
+      last_k_ = m.k;
+      last_output_ns_ = now;
+      actuator_ = static_cast<Mode>(m.actuator_mode);
+    }
+  }
+
+  void TakeHeartbeats(std::int64_t now) {
+    transport::HeartbeatMsg hb;
+    while (heartbeats_->Take(hb)) {
+      counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
+      if (hb.service == o_.name) continue;
+      const bool known = tracked_.count(hb.service) != 0 ||
+                         std::find(std::begin(kOptional), std::end(kOptional), hb.service) !=
+                             std::end(kOptional);
+      if (!known) {
+        counters_.rejected.fetch_add(1, std::memory_order_relaxed);  // not a service of ours
         continue;
       }
-      it->second.last = hb;
-      it->second.received_ns = rt::MonotonicNs();
+      Tracked& t = tracked_[hb.service];
+      t.last = hb;
+      t.received_ns = now;
     }
-    if (service::StopDirected(*directives, o.name)) break;
-    const std::int64_t now = rt::MonotonicNs();
-    if (now < next_status) continue;
-    next_status = now + 100'000'000;  // 10 Hz
+  }
 
+  /// Operators' requests (and STOP). Only requests made after this supervisor started count:
+  /// the directive topic keeps the last few for late joiners. Returns true on STOP.
+  bool TakeDirectives(std::int64_t now) {
+    transport::DirectiveMsg d;
+    while (directives_->Take(d)) {
+      if (d.target != "*" && d.target != o_.name) continue;
+      if (d.kind == transport::DirectiveKind::kStop) return true;
+      if (d.t_ns < started_ns_ && d.kind != transport::DirectiveKind::kArm) continue;
+      const char* request = d.kind == transport::DirectiveKind::kArm      ? "arm"
+                            : d.kind == transport::DirectiveKind::kSafe   ? "safe"
+                            : d.kind == transport::DirectiveKind::kResume ? "resume"
+                                                                          : nullptr;
+      if (request == nullptr) continue;
+      spdlog::info("operator request: {} ({})", request, d.reason);
+      Apply(machine_.OnOperator(request, now), now);
+    }
+    return false;
+  }
+
+  void TakeEvents(std::int64_t now) {
+    transport::EventMsg e;
+    while (events_in_->Take(e)) {
+      if (e.source == o_.name || e.kind != transport::EventKind::kAlarm) continue;
+      Apply(machine_.OnAlarm(e.code, e.source + ": " + e.detail, now), now);
+    }
+  }
+
+  supervisor::Health HealthNow(std::int64_t now) {
+    supervisor::Health h;
+    const Tracked& plant = tracked_["plant"];
+    h.plant_running = have_output_ && plant.last.state != transport::ServiceState::kFinished;
+    // Lockstep runs on sample time, not the wall clock: its pauses are not silence.
+    h.plant_stream_ok = o_.pacing == service::Pacing::kLockstep ||
+                        now - last_output_ns_ < std::llround(safety_.stream_timeout_s * 1e9);
+    h.actuator = actuator_;
+    const std::int64_t timeout = std::llround(safety_.heartbeat_timeout_s * 1e9);
+    for (const auto& [name, t] : tracked_) {
+      const bool alive = t.received_ns >= 0 && now - t.received_ns < timeout;
+      if (!alive && t.received_ns >= 0 && name != "recorder" && name != "controller-standby") {
+        h.lost.push_back(name);
+      }
+      if (alive && (name == "controller" || name == "controller-standby")) {
+        h.any_controller_alive = true;
+      }
+    }
+    return h;
+  }
+
+  double EstimatedTime(std::int64_t now) const {
+    if (!have_output_) return 0.0;
+    return (static_cast<double>(last_k_) +
+            static_cast<double>(now - last_output_ns_) / (dt_s_ * 1e9)) *
+           dt_s_;
+  }
+
+  void Apply(const std::optional<supervisor::Decision>& d, std::int64_t now) {
+    if (!d) return;
+    if (d->from == d->to) {
+      spdlog::warn("{}", d->reason);
+      events_.Send({"", 0, 0, last_k_, EstimatedTime(now), transport::EventKind::kInfo,
+                    "request_refused", 0, 0, 0.0, d->reason});
+      return;
+    }
+    const double t_s = EstimatedTime(now);
+    spdlog::warn("{} → {} at t = {:.3f} s ({}): {}", safety::ModeName(d->from),
+                 safety::ModeName(d->to), t_s, d->code, d->reason);
+    events_.Transition(last_k_, t_s, static_cast<std::uint8_t>(d->from),
+                       static_cast<std::uint8_t>(d->to), d->code, d->reason);
+    since_s_ = t_s;
+    counters_.mode.store(static_cast<std::uint8_t>(d->to), std::memory_order_relaxed);
+    // Lockstep is a study pacing that must equal the offline simulation: the supervisor
+    // reports there, it never directs the actuator.
+    if (d->direct && o_.pacing == service::Pacing::kRealtime) {
+      transport::DirectiveMsg m;
+      m.seq = ++directive_seq_;
+      m.t_ns = now;
+      m.kind = transport::DirectiveKind::kActuatorMode;
+      m.target = "plant";
+      m.mode = static_cast<std::uint8_t>(d->to);
+      m.reason = (d->latched && d->to == Mode::kSafe ? kLatchedPrefix : "") + d->code + ": " +
+                 d->reason;
+      directive_writer_->Write(m);
+    }
+    PublishStatus(now);
+  }
+
+  void PublishStatus(std::int64_t now) {
+    transport::StatusMsg& status = status_;
     status.t_ns = now;
     ++status.seq;
+    status.mode = static_cast<std::uint8_t>(machine_.mode());
+    status.mode_reason = machine_.reason();
+    status.mode_since_s = since_s_;
+    status.alarms = machine_.ActiveAlarms(now);
     status.services.clear();
-    bool all_alive = true;
-    for (const auto& [name, t] : tracked) {
+    const std::int64_t timeout = std::llround(safety_.heartbeat_timeout_s * 1e9);
+    for (const auto& [name, t] : tracked_) {
       transport::ServiceHealthMsg h;
       h.service = name;
       h.pid = t.last.pid;
       h.state = t.last.state;
-      h.alive = t.received_ns >= 0 && now - t.received_ns < kHeartbeatTimeoutNs;
-      h.heartbeat_age_s = t.received_ns >= 0 ? (now - t.received_ns) * 1e-9 : -1.0;
+      h.alive = t.received_ns >= 0 && now - t.received_ns < timeout;
+      h.heartbeat_age_s = t.received_ns >= 0 ? static_cast<double>(now - t.received_ns) * 1e-9 : -1.0;
       h.k = t.last.k;
       h.rejected = t.last.rejected;
       h.deadline_missed = t.last.deadline_missed;
-      all_alive &= h.alive;
       status.services.push_back(h);
     }
-    const transport::HeartbeatMsg& plant = tracked["plant"].last;
-    // 0 STANDBY (not every service alive, or the loop not running), 1 ACTIVE (controlling).
-    status.mode = all_alive && plant.state == transport::ServiceState::kRunning ? 1 : 0;
-    status.k = plant.k;
-    status.t_s = static_cast<double>(plant.k) * dt_s;
+    const transport::HeartbeatMsg& plant = tracked_["plant"].last;
+    status.k = have_output_ ? last_k_ : plant.k;
+    status.t_s = static_cast<double>(status.k) * dt_s_;
     status.top_accel_mps2 = plant.top_accel_mps2;
     status.force_n = plant.force_n;
     status.late_commands = plant.late;
@@ -83,11 +250,34 @@ int RunSupervisor(const service::ServiceOptions& o, double dt_s) {
     status.latency_p50_us = plant.latency_p50_us;
     status.latency_p99_us = plant.latency_p99_us;
     status.latency_max_us = plant.latency_max_us;
-    status_writer->Write(status);
-    counters.samples_out.fetch_add(1, std::memory_order_relaxed);
+    status_writer_->Write(status);
+    counters_.samples_out.fetch_add(1, std::memory_order_relaxed);
   }
-  return 0;
-}
+
+  const service::ServiceOptions& o_;
+  double dt_s_;
+  config::SafetyConfig safety_;
+  transport::Participant participant_;
+  std::unique_ptr<transport::Reader<transport::HeartbeatMsg>> heartbeats_;
+  std::unique_ptr<transport::Reader<transport::PlantOutputMsg>> outputs_;
+  std::unique_ptr<transport::Reader<transport::EventMsg>> events_in_;
+  std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
+  std::unique_ptr<transport::Writer<transport::StatusMsg>> status_writer_;
+  std::unique_ptr<transport::Writer<transport::DirectiveMsg>> directive_writer_;
+  service::Counters counters_;
+  service::HeartbeatPublisher heartbeat_;
+  service::EventPublisher events_;
+  std::int64_t started_ns_;
+  supervisor::SupervisorMachine machine_;
+  std::map<std::string, Tracked> tracked_;
+  bool have_output_ = false;
+  std::uint64_t last_k_ = 0;
+  std::int64_t last_output_ns_ = 0;
+  Mode actuator_ = Mode::kStandby;
+  double since_s_ = 0.0;
+  std::uint64_t directive_seq_ = 0;
+  transport::StatusMsg status_;
+};
 
 }  // namespace
 
@@ -98,6 +288,7 @@ int main(int argc, char** argv) {
   return service::RunService(o, [&] {
     const config::Scenario scenario = service::LoadScenario(o);
     spdlog::info("scenario {}:\n{}", scenario.file.string(), scenario.Describe());
-    return RunSupervisor(o, scenario.sim.dt_s);
+    Supervisor supervisor(o, scenario);
+    return supervisor.Run();
   });
 }

@@ -47,6 +47,21 @@ const std::vector<KeyInfo>& KnownKeys() {
       {"controller.ref_damping", "reference model damping ratio (1.0)"},
       {"controller.tde", "aligned (force acting at the sample, default) or paper (own command)"},
       {"actuator.force_limit_n", "actuator force limit, N (.inf: none)"},
+      {"safety.command_timeout_s", "actuator goes SAFE by itself after no valid command this long, s (0.005)"},
+      {"safety.ramp_s", "SAFE: the force ramps to zero over this, s (0.05)"},
+      {"safety.blend_s", "re-engaging: blend from the held force to the commands over this, s (0.05)"},
+      {"safety.degraded_force_fraction", "DEGRADED force limit as a fraction of actuator.force_limit_n (0.5)"},
+      {"safety.reject_factor", "commands beyond this × the force limit are rejected, not clamped (2)"},
+      {"safety.takeover_s", "hot standby's commands are used after the primary is silent this long, s (0.003)"},
+      {"safety.readmit_s", "clean this long after a fault before a stream is trusted again, s (0.2)"},
+      {"safety.measurement_gap_s", "controller: no measurement this long is a gap, s (0.005)"},
+      {"safety.stuck_samples", "bit-identical measurements in a row that make a stuck sensor (50)"},
+      {"safety.spike_mps2", "acceleration jump between consecutive samples that is a spike, m/s² (1)"},
+      {"safety.max_accel_mps2", "plausible range of the top-floor acceleration, m/s² (20)"},
+      {"safety.heartbeat_timeout_s", "supervisor: a service whose heartbeat is this old is dead, s (0.5)"},
+      {"safety.stream_timeout_s", "supervisor: no plant output this long → SAFE, s (0.02)"},
+      {"safety.saturation_alarm_s", "force at its limit this long in a row → DEGRADED, s (1)"},
+      {"safety.divergence_factor", "closed-loop response beyond this × the uncontrolled envelope → SAFE (1.5)"},
       {"sim.dt_s", "control period and integration step, s (0.001)"},
       {"sim.duration_s", "simulated time, s (600)"},
       {"sim.actuation_delay_steps", "periods between a command and its effect (0)"},
@@ -100,6 +115,19 @@ std::string Scenario::Describe() const {
   o << "  ref_damping: " << Num(controller.ref_damping) << "\n";
   o << "  tde: " << (controller.tde == control::TdeMode::kPaper ? "paper" : "aligned") << "\n";
   o << "actuator:\n  force_limit_n: " << Num(actuator.force_limit_n) << "\n";
+  o << "safety:\n  command_timeout_s: " << Num(safety.command_timeout_s)
+    << "\n  ramp_s: " << Num(safety.ramp_s) << "\n  blend_s: " << Num(safety.blend_s)
+    << "\n  degraded_force_fraction: " << Num(safety.degraded_force_fraction)
+    << "\n  reject_factor: " << Num(safety.reject_factor)
+    << "\n  takeover_s: " << Num(safety.takeover_s) << "\n  readmit_s: " << Num(safety.readmit_s)
+    << "\n  measurement_gap_s: " << Num(safety.measurement_gap_s)
+    << "\n  stuck_samples: " << safety.stuck_samples
+    << "\n  spike_mps2: " << Num(safety.spike_mps2)
+    << "\n  max_accel_mps2: " << Num(safety.max_accel_mps2)
+    << "\n  heartbeat_timeout_s: " << Num(safety.heartbeat_timeout_s)
+    << "\n  stream_timeout_s: " << Num(safety.stream_timeout_s)
+    << "\n  saturation_alarm_s: " << Num(safety.saturation_alarm_s)
+    << "\n  divergence_factor: " << Num(safety.divergence_factor) << "\n";
   o << "sim:\n  dt_s: " << Num(sim.dt_s) << "\n  duration_s: " << Num(sim.duration_s) << "\n";
   o << "  actuation_delay_steps: " << sim.actuation_delay_steps << "\n";
   o << "  divergence_factor: " << Num(sim.divergence_factor) << "\n";

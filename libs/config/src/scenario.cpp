@@ -14,7 +14,7 @@
 namespace amdtdc::config {
 namespace {
 
-const char* const kSections[] = {"building", "wind", "controller", "actuator", "sim"};
+const char* const kSections[] = {"building", "wind", "controller", "actuator", "safety", "sim"};
 const char* const kGainKeys[] = {"controller.bhat", "controller.bhat_over_b",
                                  "controller.assumed_top_mass_kg"};
 
@@ -88,7 +88,7 @@ Entries Flatten(const std::string& file, const YAML::Node& root) {
     Location where = LocOf(file, section.first);
     if (std::find(std::begin(kSections), std::end(kSections), name) == std::end(kSections)) {
       Fail(where, "unknown section '" + name +
-                      "': expected building, wind, controller, actuator or sim");
+                      "': expected building, wind, controller, actuator, safety or sim");
     }
     if (section.second.IsNull()) continue;
     if (!section.second.IsMap()) Fail(where, name + ": expected a mapping of keys");
@@ -408,6 +408,45 @@ void ReadSim(const Reader& r, const Scenario& s, SimConfig& sim, ActuatorConfig&
       static_cast<int>(r.Integer("sim.output_every", sim.output_every, 1, "steps"));
 }
 
+void ReadSafety(const Reader& r, SafetyConfig& c) {
+  struct Pos {
+    const char* key;
+    double* target;
+    const char* unit;
+  };
+  const Pos positives[] = {{"safety.command_timeout_s", &c.command_timeout_s, "s"},
+                           {"safety.ramp_s", &c.ramp_s, "s"},
+                           {"safety.blend_s", &c.blend_s, "s"},
+                           {"safety.takeover_s", &c.takeover_s, "s"},
+                           {"safety.readmit_s", &c.readmit_s, "s"},
+                           {"safety.measurement_gap_s", &c.measurement_gap_s, "s"},
+                           {"safety.spike_mps2", &c.spike_mps2, "m/s^2"},
+                           {"safety.max_accel_mps2", &c.max_accel_mps2, "m/s^2"},
+                           {"safety.heartbeat_timeout_s", &c.heartbeat_timeout_s, "s"},
+                           {"safety.stream_timeout_s", &c.stream_timeout_s, "s"},
+                           {"safety.saturation_alarm_s", &c.saturation_alarm_s, "s"}};
+  for (const Pos& p : positives) {
+    *p.target = r.Number(p.key, *p.target, p.unit);
+    if (r.Has(p.key)) RequirePositive(r.Where(p.key), p.key, *p.target, false);
+  }
+  c.degraded_force_fraction =
+      r.Number("safety.degraded_force_fraction", c.degraded_force_fraction, "fraction");
+  if (r.Has("safety.degraded_force_fraction") &&
+      !(c.degraded_force_fraction > 0.0 && c.degraded_force_fraction <= 1.0)) {
+    Fail(r.Where("safety.degraded_force_fraction"),
+         "safety.degraded_force_fraction = " + Num(c.degraded_force_fraction) +
+             ": must be in (0, 1]");
+  }
+  for (const char* key : {"safety.reject_factor", "safety.divergence_factor"}) {
+    double& v = std::string(key) == "safety.reject_factor" ? c.reject_factor : c.divergence_factor;
+    v = r.Number(key, v, "ratio");
+    if (r.Has(key) && (!(v >= 1.0) || std::isinf(v))) {
+      Fail(r.Where(key), std::string(key) + " = " + Num(v) + ": must be a finite number >= 1");
+    }
+  }
+  c.stuck_samples = static_cast<int>(r.Integer("safety.stuck_samples", c.stuck_samples, 2, "samples"));
+}
+
 }  // namespace
 
 std::string Location::Prefix() const {
@@ -463,6 +502,7 @@ Scenario LoadScenario(const std::filesystem::path& file, const std::vector<Overr
   ReadWind(r, file, s.wind);
   ReadController(r, s.controller);
   ReadSim(r, s, s.sim, s.actuator);
+  ReadSafety(r, s.safety);
   return s;
 }
 

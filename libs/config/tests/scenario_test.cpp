@@ -103,7 +103,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "'controller.bhat_over_b'?)"},
         BadCase{"UnknownSection", kB + "simulation:\n  dt_s: 1\n", {},
                 "FILE:5: unknown section 'simulation': expected building, wind, controller, "
-                "actuator or sim"},
+                "actuator, safety or sim"},
         BadCase{"WrongType", kB + "sim:\n  dt_s: fast\n", {},
                 "FILE:6: sim.dt_s = 'fast': expected a number (s)"},
         BadCase{"ListExpected", kB + "sim:\n  dt_s: [1, 2]\n", {},

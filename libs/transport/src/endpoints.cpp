@@ -19,9 +19,11 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <mutex>
+#include <type_traits>
 
 #include "amdtdc/transport/participant.hpp"
 #include "convert.hpp"
+#include "fault_layer.hpp"
 #include "participant_impl.hpp"
 
 namespace amdtdc::transport {
@@ -65,13 +67,48 @@ template <typename Msg>
 struct Writer<Msg>::Impl {
   dds::Publisher* publisher = nullptr;
   dds::DataWriter* writer = nullptr;
-  std::mutex mutex;  // guards sample: Write() may be called from several threads
+  std::mutex mutex;  // guards sample and faults: Write() may be called from several threads
   typename internal::IdlOf<Msg>::Type sample;
+  internal::WriterFaults<Msg> faults;
 
   ~Impl() {
+    faults.Stop();  // first: its delay thread writes with the DataWriter
     if (writer != nullptr) publisher->delete_datawriter(writer);
   }
 };
+
+namespace {
+
+/// Fault path of a measurement writer: sensor faults change or withhold the sample.
+bool WriteMeasurementWithFaults(Writer<MeasurementMsg>::Impl& w, const MeasurementMsg& msg) {
+  std::lock_guard<std::mutex> lock(w.mutex);
+  MeasurementMsg sent = msg;
+  if (!w.faults.sensor.Apply(sent)) return true;  // a dropout looks like a sent sample
+  if (!internal::ToIdl(sent, w.sample) || !w.writer->write(&w.sample)) return false;
+  w.faults.sensor.Sent(sent);
+  return true;
+}
+
+/// Fault path of a command writer: drop, corrupt after the CRC, or hand to the delay thread.
+bool WriteCommandWithFaults(Writer<CommandMsg>::Impl& w, const CommandMsg& msg) {
+  const auto called = std::chrono::steady_clock::now();
+  const internal::CommandPlan plan = internal::PlanCommand(msg);
+  if (plan.drop) return true;
+  std::lock_guard<std::mutex> lock(w.mutex);
+  if (!internal::ToIdl(msg, w.sample)) return false;
+  if (plan.corrupt) internal::CorruptCommand(w.sample);
+  if (plan.delay == std::chrono::nanoseconds::zero()) return w.writer->write(&w.sample);
+  if (!w.faults.delay.started()) {
+    w.faults.delay.Start([&w](idl::Command& sample) {
+      std::lock_guard<std::mutex> send_lock(w.mutex);
+      w.writer->write(&sample);
+    });
+  }
+  w.faults.delay.Push(called + plan.delay, w.sample);
+  return true;
+}
+
+}  // namespace
 
 template <typename Msg>
 Writer<Msg>::Writer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -81,6 +118,15 @@ Writer<Msg>::~Writer() = default;
 
 template <typename Msg>
 bool Writer<Msg>::Write(const Msg& msg) {
+  if (!internal::FaultsOff()) [[unlikely]] {
+    if constexpr (std::is_same_v<Msg, MeasurementMsg>) {
+      return WriteMeasurementWithFaults(*impl_, msg);
+    } else if constexpr (std::is_same_v<Msg, CommandMsg>) {
+      return WriteCommandWithFaults(*impl_, msg);
+    } else {
+      internal::CheckFaults();  // other messages pass untouched, but a bad config is loud
+    }
+  }
   std::lock_guard<std::mutex> lock(impl_->mutex);
   if (!internal::ToIdl(msg, impl_->sample)) return false;
   return impl_->writer->write(&impl_->sample);

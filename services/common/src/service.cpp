@@ -35,6 +35,9 @@ int ParseOptions(int argc, char** argv, ServiceOptions& o) {
   app.add_option("--out", o.out, "folder for the service's record");
   app.add_flag("--allow-unstable", o.allow_unstable, "allow b̂ ≤ b/2 (stability studies)");
   app.add_option("--qos", o.qos_file, "QoS profiles file (default deploy/qos/amdtdc_qos.xml)");
+  app.add_option("--role", o.role, "controller: primary or standby (hot standby)")
+      ->check(CLI::IsMember({"primary", "standby"}));
+  app.add_flag("--armed", o.armed, "plant: the actuator starts ACTIVE at START (else STANDBY)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -107,6 +110,7 @@ void HeartbeatPublisher::PublishNow() {
   m.latency_max_us = counters_.latency_max_us.load(std::memory_order_relaxed);
   m.top_accel_mps2 = counters_.top_accel_mps2.load(std::memory_order_relaxed);
   m.force_n = counters_.force_n.load(std::memory_order_relaxed);
+  m.mode = counters_.mode.load(std::memory_order_relaxed);
   writer_->Write(m);
 }
 
@@ -120,6 +124,60 @@ void HeartbeatPublisher::Run() {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
+}
+
+EventPublisher::EventPublisher(transport::Participant& p, std::string source, double dt_s,
+                               std::int64_t repeat_ns)
+    : writer_(p.MakeWriter<transport::EventMsg>(transport::kEventTopic,
+                                                transport::profile::kEventWriter)),
+      source_(std::move(source)),
+      dt_s_(dt_s),
+      repeat_ns_(repeat_ns) {}
+
+bool EventPublisher::Alarm(std::uint64_t k, const std::string& code, double value,
+                           const std::string& detail) {
+  const std::int64_t now = rt::MonotonicNs();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = std::find_if(last_sent_.begin(), last_sent_.end(),
+                           [&](const auto& e) { return e.first == code; });
+    if (it != last_sent_.end() && now - it->second < repeat_ns_) return false;
+    if (it == last_sent_.end()) {
+      last_sent_.emplace_back(code, now);
+    } else {
+      it->second = now;
+    }
+  }
+  transport::EventMsg e;
+  e.k = k;
+  e.t_s = static_cast<double>(k) * dt_s_;
+  e.kind = transport::EventKind::kAlarm;
+  e.code = code;
+  e.value = std::isfinite(value) ? value : 0.0;
+  e.detail = detail;
+  Send(std::move(e));
+  return true;
+}
+
+void EventPublisher::Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
+                                const std::string& code, const std::string& detail) {
+  transport::EventMsg e;
+  e.k = k;
+  e.t_s = t_s;
+  e.kind = transport::EventKind::kTransition;
+  e.from_mode = from;
+  e.to_mode = to;
+  e.code = code;
+  e.detail = detail;
+  Send(std::move(e));
+}
+
+void EventPublisher::Send(transport::EventMsg e) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  e.source = source_;
+  e.seq = ++seq_;
+  e.t_ns = rt::MonotonicNs();
+  writer_->Write(e);
 }
 
 std::uint64_t DeadlineCounter::Missed(std::int64_t gap_ns, std::int64_t period_ns) {

@@ -63,6 +63,25 @@ struct ActuatorConfig {
   double force_limit_n = std::numeric_limits<double>::infinity();
 };
 
+/// Fail-safe behaviour of the distributed system (docs/safety.md). Times in seconds.
+struct SafetyConfig {
+  double command_timeout_s = 0.005;   ///< actuator: no valid command this long → SAFE by itself
+  double ramp_s = 0.05;               ///< SAFE: force ramps to zero over this
+  double blend_s = 0.05;              ///< re-engaging: blend from the held force to the commands
+  double degraded_force_fraction = 0.5;  ///< DEGRADED force limit, fraction of the actuator's
+  double reject_factor = 2.0;         ///< |command| beyond this × the force limit: rejected
+  double takeover_s = 0.003;          ///< hot standby's commands used after the primary is silent this long
+  double readmit_s = 0.2;             ///< clean this long after a fault before a stream is trusted again
+  double measurement_gap_s = 0.005;   ///< controller: no measurement this long is a gap
+  int stuck_samples = 50;             ///< bit-identical measurements in a row that make a stuck sensor
+  double spike_mps2 = 1.0;            ///< acceleration jump between samples that is a spike
+  double max_accel_mps2 = 20.0;       ///< plausible range of the top-floor acceleration
+  double heartbeat_timeout_s = 0.5;   ///< supervisor: a service silent this long is dead
+  double stream_timeout_s = 0.02;     ///< supervisor: no plant output this long → SAFE
+  double saturation_alarm_s = 1.0;    ///< force at its limit this long in a row → DEGRADED
+  double divergence_factor = 1.5;     ///< closed loop beyond this × the uncontrolled envelope → SAFE
+};
+
 struct SimConfig {
   double dt_s = 0.001;
   double duration_s = 600.0;
@@ -82,6 +101,7 @@ struct Scenario {
   WindConfig wind;
   ControllerConfig controller;
   ActuatorConfig actuator;
+  SafetyConfig safety;
   SimConfig sim;
   std::string Describe() const;  ///< effective configuration, YAML, for logs and summaries
 };

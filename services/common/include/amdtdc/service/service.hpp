@@ -31,6 +31,11 @@ struct ServiceOptions {
   std::string out;
   bool allow_unstable = false;
   std::string qos_file;
+  /// Controller: "primary" or "standby" (a hot standby publishes as source 1 under the name
+  /// "controller-standby").
+  std::string role = "primary";
+  /// Plant (actuator): start in ACTIVE (the launcher arms at START) instead of STANDBY.
+  bool armed = false;
 };
 
 /// The loop topics' QoS profiles for a pacing: best effort in realtime, reliable in lockstep.
@@ -62,6 +67,7 @@ struct Counters {
   std::atomic<double> latency_p50_us{0}, latency_p99_us{0}, latency_max_us{0};
   std::atomic<double> top_accel_mps2{0}, force_n{0};
   std::atomic<transport::ServiceState> state{transport::ServiceState::kStarting};
+  std::atomic<std::uint8_t> mode{0};  ///< safety::Mode: plant = actuator guard, supervisor = system
   /// Guarded by detail_mutex: what the service is waiting for, or why it failed.
   std::string detail;
   std::mutex detail_mutex;
@@ -129,6 +135,30 @@ class DeadlineCounter {
   std::int64_t last_ns_ = -1;
   std::uint64_t missed_ = 0;
   std::uint64_t worst_ = 0;
+};
+
+/// Publishes EventMsg (alarms, transitions) for one source. An alarm that persists is sent
+/// when it begins and then at most every `repeat` while it lasts (receivers treat an alarm as
+/// active until `safety.readmit_s` after its last repetition). Thread-safe. Allocates: for
+/// faults only, never in a clean loop.
+class EventPublisher {
+ public:
+  EventPublisher(transport::Participant& p, std::string source, double dt_s,
+                 std::int64_t repeat_ns = 50'000'000);
+  /// Sends alarm `code` unless the same code was sent less than `repeat` ago. Returns true if sent.
+  bool Alarm(std::uint64_t k, const std::string& code, double value, const std::string& detail);
+  void Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
+                  const std::string& code, const std::string& detail);
+  void Send(transport::EventMsg e);
+
+ private:
+  std::unique_ptr<transport::Writer<transport::EventMsg>> writer_;
+  std::string source_;
+  double dt_s_;
+  std::int64_t repeat_ns_;
+  std::uint64_t seq_ = 0;
+  std::vector<std::pair<std::string, std::int64_t>> last_sent_;
+  std::mutex mutex_;
 };
 
 /// Reports kStarting with `unmatched()` (what has not matched yet) as the heartbeat detail

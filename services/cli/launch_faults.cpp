@@ -1,0 +1,279 @@
+#include "launch_faults.hpp"
+
+#include <signal.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "amdtdc/common/realtime.hpp"
+#include "amdtdc/safety/modes.hpp"
+
+namespace amdtdc::cli {
+namespace {
+
+using fault::Kind;
+using fault::Target;
+
+// plant.csv columns (services/plant/record.cpp).
+constexpr std::size_t kColT = 1, kColAccel = 2, kColForce = 6, kColMode = 11, kColValid = 12;
+
+std::string ProcessName(Target t) {
+  switch (t) {
+    case Target::kController: return "controller";
+    case Target::kPlant: return "plant";
+    case Target::kSupervisor: return "supervisor";
+    case Target::kWind: return "wind";
+    default: return {};
+  }
+}
+
+int Severity(const std::string& mode) {
+  if (mode == "SAFE") return 3;
+  if (mode == "DEGRADED") return 2;
+  if (mode == "ACTIVE") return 1;
+  return 0;
+}
+
+}  // namespace
+
+FaultRun::FaultRun(std::vector<fault::FaultSpec> faults, double dt_s) : dt_s_(dt_s) {
+  for (fault::FaultSpec& f : faults) {
+    Injection i;
+    i.spec = std::move(f);
+    if (i.spec.message()) i.injected_at_s = i.spec.at_s;
+    injections_.push_back(std::move(i));
+  }
+}
+
+void FaultRun::ExportToChildren() const {
+  std::vector<fault::FaultSpec> message;
+  for (const Injection& i : injections_) {
+    if (i.spec.message()) message.push_back(i.spec);
+  }
+  if (message.empty()) {
+    unsetenv("AMDTDC_FAULTS");
+    return;
+  }
+  char dt[32];
+  std::snprintf(dt, sizeof dt, "%.17g", dt_s_);
+  setenv("AMDTDC_FAULTS", ("dt=" + std::string(dt) + ";" + fault::FormatFaultList(message)).c_str(),
+         1);
+}
+
+void FaultRun::TakeEvents(transport::Reader<transport::EventMsg>& r) {
+  transport::EventMsg e;
+  while (r.Take(e)) events_.push_back(e);
+}
+
+void FaultRun::Poll(double t_s, ProcessGroup& group,
+                    transport::Writer<transport::EventMsg>& events) {
+  for (Injection& i : injections_) {
+    const fault::FaultSpec& f = i.spec;
+    if (!i.done && t_s >= f.at_s) {
+      i.done = true;
+      if (f.process()) {
+        const std::string name = ProcessName(f.target);
+        i.injected_at_s = t_s;
+        if (f.kind == Kind::kKill) {
+          group.Signal(name, SIGKILL);
+          if (f.target == Target::kPlant) {
+            plant_killed_ = true;
+            plant_killed_wall_ = std::chrono::steady_clock::now();
+          }
+        } else if (f.kind == Kind::kStop) {
+          group.Signal(name, SIGSTOP);
+        } else if (f.kind == Kind::kRestart) {
+          group.Restart(name);
+        }
+      }
+      std::fprintf(stderr, "\namdtdc: fault %s injected at t = %.3f s\n", f.text.c_str(),
+                   i.injected_at_s);
+      transport::EventMsg e;
+      e.source = "launcher";
+      e.seq = ++event_seq_;
+      e.t_ns = rt::MonotonicNs();
+      e.k = static_cast<std::uint64_t>(std::llround(i.injected_at_s / dt_s_));
+      e.t_s = i.injected_at_s;
+      e.kind = transport::EventKind::kFault;
+      e.code = f.text;
+      e.detail = "fault injected";
+      events.Write(e);
+    }
+    if (f.kind == Kind::kStop && i.done && !i.continued && t_s >= f.at_s + f.duration_s) {
+      i.continued = true;
+      group.Signal(ProcessName(f.target), SIGCONT);
+    }
+  }
+}
+
+bool FaultRun::PlantGone(const ProcessGroup& group) {
+  (void)group;
+  return plant_killed_ &&
+         std::chrono::steady_clock::now() - plant_killed_wall_ > std::chrono::seconds(1);
+}
+
+void FaultRun::Finish(ProcessGroup& group) {
+  for (Injection& i : injections_) {
+    if (i.spec.kind == Kind::kStop && i.done && !i.continued) {
+      i.continued = true;
+      group.Signal(ProcessName(i.spec.target), SIGCONT);
+    }
+  }
+}
+
+void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel) {
+  outcomes_.clear();
+  for (const Injection& i : injections_) {
+    FaultOutcome o;
+    o.spec = i.spec.text;
+    o.injected_at_s = i.injected_at_s;
+    if (i.injected_at_s < 0) {
+      outcomes_.push_back(o);
+      continue;
+    }
+    const double t0 = i.injected_at_s - 0.5 * dt_s_;
+    // Detection and recovery from the events.
+    int worst = 0;
+    for (const transport::EventMsg& e : events_) {
+      if (e.source == "launcher" || e.t_s < t0) continue;
+      const bool signal = e.kind == transport::EventKind::kAlarm ||
+                          e.kind == transport::EventKind::kTransition ||
+                          (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover");
+      if (signal && (o.detected_at_s < 0 || e.t_s < o.detected_at_s)) {
+        o.detected_at_s = e.t_s;
+        o.detected_by = e.source + ":" + e.code;
+      }
+      if (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover" &&
+          o.takeover_at_s < 0) {
+        o.takeover_at_s = e.t_s;
+      }
+      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition) {
+        const std::string to = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
+        if (Severity(to) > worst) {
+          worst = Severity(to);
+          o.mode_reached = to;
+        }
+        if (to == "SAFE" && o.supervisor_safe_at_s < 0) o.supervisor_safe_at_s = e.t_s;
+        if (to == "ACTIVE" && worst >= 2 && o.recovered_at_s < 0) o.recovered_at_s = e.t_s;
+      }
+    }
+    if (o.mode_reached.empty()) o.mode_reached = "ACTIVE";
+    if (o.recovered_at_s < 0 && o.takeover_at_s >= 0 && worst < 2) o.recovered_at_s = o.takeover_at_s;
+    // The plant's record from the injection on.
+    double prev = std::nan("");
+    double last_valid = -1;
+    for (std::size_t r = 0; r < rec.rows(); ++r) {
+      const double t = rec.at(r, kColT), f = rec.at(r, kColForce);
+      if (!std::isfinite(f)) ++o.non_finite_forces;
+      if (t < t0) {
+        prev = f;
+        if (rec.at(r, kColValid) > 0) last_valid = t;
+        continue;
+      }
+      if (std::isfinite(prev) && std::isfinite(f)) {
+        o.max_force_step_n = std::max(o.max_force_step_n, std::abs(f - prev));
+      }
+      prev = f;
+      o.peak_force_after_n = std::max(o.peak_force_after_n, std::abs(f));
+      o.peak_accel_after_mps2 = std::max(o.peak_accel_after_mps2, std::abs(rec.at(r, kColAccel)));
+      if (r < uncontrolled_accel.size()) {
+        o.uncontrolled_peak_after_mps2 =
+            std::max(o.uncontrolled_peak_after_mps2, std::abs(uncontrolled_accel[r]));
+      }
+      if (o.actuator_safe_at_s < 0) {
+        if (static_cast<int>(rec.at(r, kColMode)) == 3) {
+          o.actuator_safe_at_s = t;
+          o.last_valid_command_s = last_valid;
+        } else if (rec.at(r, kColValid) > 0) {
+          last_valid = t;
+        }
+      }
+    }
+    outcomes_.push_back(o);
+  }
+}
+
+void FaultRun::WriteTransitions(JsonWriter& j) const {
+  j.BeginObject("supervisor");
+  j.BeginArray("transitions");
+  for (const transport::EventMsg& e : events_) {
+    if (e.source != "supervisor" || e.kind != transport::EventKind::kTransition) continue;
+    j.BeginObject().Number("t_s", e.t_s);
+    j.String("from", safety::ModeName(static_cast<safety::Mode>(e.from_mode)));
+    j.String("to", safety::ModeName(static_cast<safety::Mode>(e.to_mode)));
+    j.String("reason", e.code + ": " + e.detail).EndObject();
+  }
+  j.EndArray();
+  j.EndObject();
+  j.BeginArray("alarms");
+  for (const transport::EventMsg& e : events_) {
+    if (e.kind != transport::EventKind::kAlarm) continue;
+    j.BeginObject().Number("t_s", e.t_s).String("source", e.source).String("code", e.code);
+    j.String("detail", e.detail).EndObject();
+  }
+  j.EndArray();
+}
+
+void FaultRun::WriteFaults(JsonWriter& j) const {
+  j.BeginArray("faults");
+  for (const FaultOutcome& o : outcomes_) {
+    j.BeginObject().String("spec", o.spec).Number("injected_at_s", o.injected_at_s);
+    j.Number("detected_at_s", o.detected_at_s).String("detected_by", o.detected_by);
+    j.Number("recovered_at_s", o.recovered_at_s).Number("max_force_step_n", o.max_force_step_n);
+    j.String("mode_reached", o.mode_reached);
+    j.Number("actuator_safe_at_s", o.actuator_safe_at_s);
+    j.Number("last_valid_command_s", o.last_valid_command_s);
+    j.Number("supervisor_safe_at_s", o.supervisor_safe_at_s);
+    j.Number("takeover_at_s", o.takeover_at_s);
+    j.Number("peak_force_after_n", o.peak_force_after_n);
+    j.Number("peak_accel_after_mps2", o.peak_accel_after_mps2);
+    j.Number("uncontrolled_peak_after_mps2", o.uncontrolled_peak_after_mps2);
+    j.Integer("non_finite_forces", o.non_finite_forces);
+    j.EndObject();
+  }
+  j.EndArray();
+}
+
+void FaultRun::WriteJson(JsonWriter& j, const NumericTable& rec,
+                         const std::vector<double>& uncontrolled_accel, double force_limit_n) {
+  Evaluate(rec, uncontrolled_accel);
+  j.Number("force_limit_n", std::isfinite(force_limit_n) ? force_limit_n : -1.0);
+  WriteTransitions(j);
+  WriteFaults(j);
+}
+
+int FaultRun::WritePlantLostSummary(const std::filesystem::path& dir, const std::string& mode,
+                                    int domain) {
+  Evaluate(NumericTable{}, {});
+  JsonWriter j;
+  j.BeginObject();
+  j.Bool("completed", false);
+  j.String("stopped_because", "amdtdc-plant was killed by an injected fault: the building's "
+                              "record ends there, the other services held");
+  j.String("mode", mode).Integer("domain", domain);
+  WriteTransitions(j);
+  WriteFaults(j);
+  j.EndObject();
+  std::ofstream out(dir / "summary.json");
+  out << j.str() << "\n";
+  PrintTable();
+  std::printf("the plant was killed: no building results; wrote %s/summary.json\n",
+              dir.string().c_str());
+  return 0;
+}
+
+void FaultRun::PrintTable() const {
+  if (outcomes_.empty()) return;
+  std::printf("\n%-28s %9s %9s %-32s %-9s %9s %12s\n", "fault", "at s", "detect s", "by",
+              "mode", "recov s", "max step N");
+  for (const FaultOutcome& o : outcomes_) {
+    std::printf("%-28s %9.3f %9.3f %-32s %-9s %9.3f %12.1f\n", o.spec.c_str(), o.injected_at_s,
+                o.detected_at_s, o.detected_by.c_str(), o.mode_reached.c_str(), o.recovered_at_s,
+                o.max_force_step_n);
+  }
+}
+
+}  // namespace amdtdc::cli

@@ -1,0 +1,84 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "amdtdc/common/csv.hpp"
+#include "amdtdc/common/fault_spec.hpp"
+#include "amdtdc/common/json.hpp"
+#include "amdtdc/transport/participant.hpp"
+#include "launch.hpp"
+
+namespace amdtdc::cli {
+
+/// What one injected fault did, from the run's events and the plant's record (summary.json
+/// `faults`, the campaign's rows). Times are simulated seconds; −1: did not happen.
+struct FaultOutcome {
+  std::string spec;
+  double injected_at_s = -1;
+  double detected_at_s = -1;
+  std::string detected_by;        ///< "source:code" of the first alarm or transition after it
+  double recovered_at_s = -1;     ///< supervisor back to ACTIVE (or the standby took over)
+  double max_force_step_n = 0;    ///< largest |Δforce| between periods from the injection on
+  std::string mode_reached;       ///< most severe supervisor mode after the injection
+  double actuator_safe_at_s = -1; ///< first period the actuator was SAFE after it
+  double last_valid_command_s = -1;  ///< last period with a valid command before that
+  double supervisor_safe_at_s = -1;
+  double takeover_at_s = -1;      ///< standby_takeover event
+  double peak_force_after_n = 0;
+  double peak_accel_after_mps2 = 0;
+  double uncontrolled_peak_after_mps2 = 0;
+  long long non_finite_forces = 0;
+};
+
+/// The faults of one `amdtdc launch --fault ...` run: exports the message faults to the
+/// services' fault layer, injects the process faults on time, gathers every event, and
+/// evaluates each fault.
+class FaultRun {
+ public:
+  FaultRun(std::vector<fault::FaultSpec> faults, double dt_s);
+  bool active() const { return !injections_.empty(); }
+  /// Sets AMDTDC_FAULTS for the child processes (only when there are message faults).
+  void ExportToChildren() const;
+  void TakeEvents(transport::Reader<transport::EventMsg>& r);
+  /// Injects the process faults that are due at loop time t_s; announces every fault as an
+  /// event when its time comes.
+  void Poll(double t_s, ProcessGroup& group, transport::Writer<transport::EventMsg>& events);
+  /// True once the plant was killed by a fault and the others had a second to react.
+  bool PlantGone(const ProcessGroup& group);
+  bool plant_killed() const { return plant_killed_; }
+  /// Continues stopped processes before the run is stopped.
+  void Finish(ProcessGroup& group);
+  /// Evaluates every fault against the plant's record (plant.csv) and the uncontrolled twin.
+  void Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel);
+  /// summary.json: supervisor.transitions, faults, alarms (evaluates first).
+  void WriteJson(JsonWriter& j, const NumericTable& rec,
+                 const std::vector<double>& uncontrolled_accel, double force_limit_n);
+  /// A run whose plant was killed has no results to show: summary.json says why, with the
+  /// transitions and faults.
+  int WritePlantLostSummary(const std::filesystem::path& dir, const std::string& mode, int domain);
+  void PrintTable() const;
+  const std::vector<FaultOutcome>& outcomes() const { return outcomes_; }
+
+ private:
+  struct Injection {
+    fault::FaultSpec spec;
+    double injected_at_s = -1;
+    bool announced = false;
+    bool done = false;
+    bool continued = false;
+  };
+  void WriteTransitions(JsonWriter& j) const;
+  void WriteFaults(JsonWriter& j) const;
+
+  std::vector<Injection> injections_;
+  double dt_s_;
+  std::vector<transport::EventMsg> events_;
+  bool plant_killed_ = false;
+  std::chrono::steady_clock::time_point plant_killed_wall_;
+  std::uint64_t event_seq_ = 0;
+  std::vector<FaultOutcome> outcomes_;
+};
+
+}  // namespace amdtdc::cli

@@ -1,0 +1,25 @@
+// amdtdc-recorder: records the loop and supervision topics of a running system into
+// `--out DIR` (docs/recording.md), for `amdtdc recording-csv` and `amdtdc replay`.
+#include <spdlog/spdlog.h>
+
+#include "amdtdc/service/service.hpp"
+#include "recorder_service.hpp"
+
+int main(int argc, char** argv) {
+  amdtdc::service::ServiceOptions o;
+  o.name = "recorder";
+  if (int rc = amdtdc::service::ParseOptions(argc, argv, o); rc >= 0) return rc;
+  return amdtdc::service::RunService(o, [&] {
+    // The scenario is not needed to record, but a bad one is refused as every service does.
+    const amdtdc::config::Scenario scenario = amdtdc::service::LoadScenario(o);
+    spdlog::info("scenario {}, domain {}, recording into {}", scenario.file.string(), o.domain,
+                 o.out);
+    // No EnableRealtime: the recorder must never preempt the loop's processes. Its readers are
+    // best effort, so however late it runs it cannot slow a loop writer down.
+    amdtdc::transport::Participant participant({o.domain, "amdtdc-recorder", o.qos_file});
+    amdtdc::service::Counters counters;
+    amdtdc::recorder::RecorderService recorder(o, participant, counters);
+    amdtdc::service::HeartbeatPublisher heartbeat(participant, o.name, counters);
+    return recorder.Run();
+  });
+}

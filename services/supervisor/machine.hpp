@@ -1,0 +1,80 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "amdtdc/safety/modes.hpp"
+
+namespace amdtdc::supervisor {
+
+/// What an alarm code makes the supervisor do (docs/safety.md has the table).
+enum class Severity {
+  kInfo,     ///< recorded only
+  kDegrade,  ///< ACTIVE → DEGRADED; back to ACTIVE after readmit_s without it
+  kSafe,     ///< ACTIVE/DEGRADED → SAFE; back to ACTIVE after readmit_s without any alarm
+  kLatch,    ///< → SAFE and stays there until an operator resumes
+};
+Severity SeverityOf(const std::string& code);
+
+/// The supervisor's view of the services, refreshed by the caller before every Tick.
+struct Health {
+  bool plant_running = false;      ///< the plant's loop has started and not finished
+  bool plant_stream_ok = true;     ///< plant outputs arrived within safety.stream_timeout_s
+  safety::Mode actuator = safety::Mode::kStandby;  ///< the actuator's own mode (plant outputs)
+  std::vector<std::string> lost;   ///< services whose heartbeat timed out
+  bool any_controller_alive = false;
+};
+
+/// A change the supervisor decided: its new mode and, if the actuator must follow, the
+/// directive to send.
+struct Decision {
+  safety::Mode from = safety::Mode::kStandby;
+  safety::Mode to = safety::Mode::kStandby;
+  std::string code;    ///< what caused it: an alarm code, "operator_arm", "recovered", ...
+  std::string reason;  ///< a sentence for the operator
+  bool direct = true;  ///< send an actuator-mode directive
+  bool latched = false;
+};
+
+/// The supervisor's mode logic, free of DDS and clocks (times are passed in):
+///   STANDBY ──arm (all alive, loop running)──► ACTIVE ◄──clean readmit_s── DEGRADED
+///   ACTIVE ──degrade alarm──► DEGRADED;  ACTIVE/DEGRADED ──safe alarm──► SAFE
+///   SAFE ──clean readmit_s, not latched, a controller alive──► ACTIVE
+///   any ──operator safe / latching alarm──► SAFE (latched) ──operator resume, clean──► ACTIVE
+class SupervisorMachine {
+ public:
+  SupervisorMachine(std::int64_t readmit_ns, safety::Mode initial, std::string reason,
+                    bool latched, std::int64_t now_ns);
+
+  std::optional<Decision> OnAlarm(const std::string& code, const std::string& detail,
+                                  std::int64_t now_ns);
+  /// "arm", "safe" or "resume". A refused request returns a Decision with from == to and
+  /// direct == false, whose reason says why.
+  std::optional<Decision> OnOperator(const std::string& request, std::int64_t now_ns);
+  std::optional<Decision> Tick(const Health& h, std::int64_t now_ns);
+
+  safety::Mode mode() const { return mode_; }
+  const std::string& reason() const { return reason_; }
+  bool latched() const { return latched_; }
+  /// Alarm codes raised within the last readmit_ns.
+  std::vector<std::string> ActiveAlarms(std::int64_t now_ns) const;
+
+ private:
+  bool Clean(std::int64_t now_ns, Severity at_least) const;
+  void Raise(const std::string& code, std::int64_t now_ns);
+  Decision Go(safety::Mode to, const std::string& code, const std::string& reason,
+              std::int64_t now_ns);
+
+  std::int64_t readmit_ns_;
+  safety::Mode mode_;
+  std::string reason_;
+  bool latched_;
+  bool arm_requested_ = false;
+  std::int64_t last_directive_ns_;
+  std::map<std::string, std::int64_t> last_raised_;
+};
+
+}  // namespace amdtdc::supervisor
