@@ -8,6 +8,7 @@ add_executable(amdtdc
   cmd_launch.cpp
   cmd_record.cpp
   cmd_ctl.cpp
+  cmd_campaign.cpp
   launch_process.cpp
   launch_faults.cpp)
 target_link_libraries(amdtdc PRIVATE amdtdc::report amdtdc::sim amdtdc::transport amdtdc::safety

@@ -294,7 +294,16 @@ int Launch(const LaunchOptions& o) {
     if (!c.expected_exit && (c.exit_code != 0 || c.signal != 0)) fail(Died(c));
   }
   fault_run.TakeEvents(*events_in);
-  if (fault_run.plant_killed()) return fault_run.WritePlantLostSummary(dir, o.mode, o.domain);
+  if (fault_run.plant_killed()) {
+    const int rc = fault_run.WritePlantLostSummary(dir, o.mode, o.domain);
+    if (o.report) {
+      o.report->completed = false;
+      o.report->faults = fault_run.outcomes();
+      o.report->info_codes = fault_run.InfoCodes();
+      o.report->force_limit_n = setup.actuator.force_limit_n;
+    }
+    return rc;
+  }
 
   // 4. Results: the plant's record beside the uncontrolled twin computed here.
   const NumericTable rec = ReadNumericCsv(dir / "plant" / "plant.csv");
@@ -402,6 +411,19 @@ int Launch(const LaunchOptions& o) {
               static_cast<unsigned long long>(plant.rejected),
               static_cast<unsigned long long>(plant.overruns));
   fault_run.PrintTable();
+  if (o.report) {
+    LaunchReport& r = *o.report;
+    r.completed = rec.rows() == static_cast<std::size_t>(setup.steps);
+    r.stable = stable;
+    r.normalized_peak_accel = result.normalized_peak_accel();
+    r.samples = static_cast<long long>(rec.rows());
+    r.late = static_cast<long long>(plant.late);
+    r.lost = static_cast<long long>(plant.lost);
+    r.rejected = static_cast<long long>(plant.rejected);
+    r.force_limit_n = setup.actuator.force_limit_n;
+    r.faults = fault_run.outcomes();
+    r.info_codes = fault_run.InfoCodes();
+  }
   std::printf("wrote %s/{summary.json,timeseries.csv,psd.csv%s}, logs in %s/\n",
               dir.string().c_str(), o.figures ? ",timeseries.png,psd.png" : "",
               logs.string().c_str());

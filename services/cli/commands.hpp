@@ -6,6 +6,7 @@
 
 #include "amdtdc/config/scenario.hpp"
 #include "amdtdc/sim/simulator.hpp"
+#include "launch_faults.hpp"
 
 namespace amdtdc::cli {
 
@@ -47,6 +48,17 @@ struct FitOptions {
   std::string freqs_hz;
 };
 
+/// What a launch run produced, for callers that run several (the fault campaign).
+struct LaunchReport {
+  bool completed = false;            ///< the plant ran every step
+  bool stable = false;
+  double normalized_peak_accel = 0;
+  long long samples = 0, late = 0, lost = 0, rejected = 0;
+  double force_limit_n = 0;
+  std::vector<std::string> info_codes;  ///< codes of the run's info events ("standby_takeover", ...)
+  std::vector<FaultOutcome> faults;
+};
+
 struct LaunchOptions {
   ScenarioOptions scenario;
   std::string mode = "realtime";
@@ -60,6 +72,16 @@ struct LaunchOptions {
   bool standby = false;    ///< also run a hot-standby controller
   bool arm = true;         ///< arm the supervisor when the loop starts (else: amdtdc ctl arm)
   std::vector<std::string> faults;  ///< --fault SPEC, repeatable (realtime only)
+  LaunchReport* report = nullptr;   ///< filled at the end if set
+};
+
+struct CampaignOptions {
+  ScenarioOptions scenario;
+  std::string out;
+  int domain = 0;
+  std::vector<std::string> only;  ///< row names; empty: every row
+  double at_s = 15.0;             ///< when each fault is injected
+  double after_s = 6.0;           ///< how long each run goes on after it
 };
 
 struct CtlOptions {
@@ -84,6 +106,8 @@ struct ReplayOptions {
 int Simulate(const SimulateOptions& o);
 /// Operator's console to the supervisor (cmd_ctl.cpp).
 int Ctl(const CtlOptions& o);
+/// Every fault of docs/safety.md in realtime, one launch each, with its bounds (cmd_campaign.cpp).
+int FaultCampaign(const CampaignOptions& o);
 /// Starts the five services as processes, runs them, writes the results (cmd_launch.cpp).
 int Launch(const LaunchOptions& o);
 int Sweep(const SweepOptions& o);

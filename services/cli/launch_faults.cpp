@@ -137,20 +137,24 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
     const double t0 = i.injected_at_s - 0.5 * dt_s_;
     // Detection and recovery from the events.
     int worst = 0;
+    std::int64_t detected_ns = 0;
     for (const transport::EventMsg& e : events_) {
       if (e.source == "launcher" || e.t_s < t0) continue;
       const bool signal = e.kind == transport::EventKind::kAlarm ||
                           e.kind == transport::EventKind::kTransition ||
                           (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover");
-      if (signal && (o.detected_at_s < 0 || e.t_s < o.detected_at_s)) {
+      // The first to notice, by the host's clock (a stopped process reports late).
+      if (signal && (o.detected_at_s < 0 || e.t_ns < detected_ns)) {
         o.detected_at_s = e.t_s;
         o.detected_by = e.source + ":" + e.code;
+        detected_ns = e.t_ns;
       }
       if (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover" &&
           o.takeover_at_s < 0) {
         o.takeover_at_s = e.t_s;
       }
-      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition) {
+      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition &&
+          e.code != "loop_finished") {
         const std::string to = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
         if (Severity(to) > worst) {
           worst = Severity(to);
@@ -161,7 +165,10 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       }
     }
     if (o.mode_reached.empty()) o.mode_reached = "ACTIVE";
-    if (o.recovered_at_s < 0 && o.takeover_at_s >= 0 && worst < 2) o.recovered_at_s = o.takeover_at_s;
+    // With a hot standby, control recovers when the standby takes over.
+    if (o.takeover_at_s >= 0 && (o.recovered_at_s < 0 || o.takeover_at_s < o.recovered_at_s)) {
+      o.recovered_at_s = o.takeover_at_s;
+    }
     // The plant's record from the injection on.
     double prev = std::nan("");
     double last_valid = -1;
@@ -196,6 +203,14 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
   }
 }
 
+std::vector<std::string> FaultRun::InfoCodes() const {
+  std::vector<std::string> codes;
+  for (const transport::EventMsg& e : events_) {
+    if (e.kind == transport::EventKind::kInfo) codes.push_back(e.code);
+  }
+  return codes;
+}
+
 void FaultRun::WriteTransitions(JsonWriter& j) const {
   j.BeginObject("supervisor");
   j.BeginArray("transitions");
@@ -211,6 +226,13 @@ void FaultRun::WriteTransitions(JsonWriter& j) const {
   j.BeginArray("alarms");
   for (const transport::EventMsg& e : events_) {
     if (e.kind != transport::EventKind::kAlarm) continue;
+    j.BeginObject().Number("t_s", e.t_s).String("source", e.source).String("code", e.code);
+    j.String("detail", e.detail).EndObject();
+  }
+  j.EndArray();
+  j.BeginArray("events");
+  for (const transport::EventMsg& e : events_) {
+    if (e.kind != transport::EventKind::kInfo && e.kind != transport::EventKind::kFault) continue;
     j.BeginObject().Number("t_s", e.t_s).String("source", e.source).String("code", e.code);
     j.String("detail", e.detail).EndObject();
   }

@@ -60,6 +60,8 @@ class FaultRun {
   int WritePlantLostSummary(const std::filesystem::path& dir, const std::string& mode, int domain);
   void PrintTable() const;
   const std::vector<FaultOutcome>& outcomes() const { return outcomes_; }
+  /// Codes of the info events seen (standby_takeover, supervisor_recovered, ...).
+  std::vector<std::string> InfoCodes() const;
 
  private:
   struct Injection {

@@ -116,6 +116,20 @@ int main(int argc, char** argv) {
   replay->add_flag("--with-directives", rpo.with_directives,
                    "also replay directives (START/STOP would drive any live services)");
 
+  amdtdc::cli::CampaignOptions cao;
+  auto* campaign = app.add_subcommand(
+      "fault-campaign", "inject every documented fault in realtime, one run each, and check its "
+                        "bounds: DIR/campaign.md and .csv");
+  AddScenarioOptions(campaign, cao.scenario);
+  campaign->add_option("--out", cao.out, "output folder")->required();
+  campaign->add_option("--domain", cao.domain, "DDS domain id (default 0)")
+      ->check(CLI::Range(0, 232));
+  campaign->add_option("--only", cao.only, "run only these rows (repeatable), e.g. sensor-nan");
+  campaign->add_option("--at", cao.at_s, "when each fault is injected, s (default 15)")
+      ->check(CLI::PositiveNumber);
+  campaign->add_option("--after", cao.after_s, "how long each run goes on after it, s (default 6)")
+      ->check(CLI::PositiveNumber);
+
   amdtdc::cli::FitOptions fo;
   auto* fit = app.add_subcommand(
       "fit-building", "story stiffnesses that reproduce target frequencies for given masses");
@@ -139,6 +153,7 @@ int main(int argc, char** argv) {
     if (*recording_csv) return amdtdc::cli::RecordingCsv(rco);
     if (*replay) return amdtdc::cli::Replay(rpo);
     if (*ctl) return amdtdc::cli::Ctl(co);
+    if (*campaign) return amdtdc::cli::FaultCampaign(cao);
   } catch (const amdtdc::InputError& e) {
     std::fprintf(stderr, "amdtdc: error: %s\n", e.what());
     return 2;

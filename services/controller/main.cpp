@@ -97,9 +97,13 @@ class ControllerService {
     // Lockstep runs on sample time: a pause of the wall clock is not a gap.
     if (o_.pacing == service::Pacing::kLockstep) return;
     if (monitor_.CheckGap(now) || monitor_.active() == safety::SampleFault::kGap) {
+      // The gap's time: the last sample's plus the silence since it arrived.
+      const double t_s = static_cast<double>(last_k_) * dt_s_ +
+                         static_cast<double>(now - last_arrival_ns_) * 1e-9;
       events_.Alarm(last_k_, "measurement_gap", gap_ms_,
                     "no measurement for more than " + Format(gap_ms_) +
-                        " ms: is amdtdc-sensor running?");
+                        " ms: is amdtdc-sensor running?",
+                    t_s);
       resync_ = true;
     }
   }
@@ -112,6 +116,7 @@ class ControllerService {
     counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
     counters_.k.store(m.k, std::memory_order_relaxed);
     last_k_ = m.k;
+    last_arrival_ns_ = now;
     cmd.k = m.k;
     cmd.t_plant_ns = m.t_plant_ns;
     cmd.t_sensor_ns = m.t_publish_ns;
@@ -158,6 +163,7 @@ class ControllerService {
   service::DeadlineCounter deadline_;
   double gap_ms_;
   std::uint64_t last_k_ = 0;
+  std::int64_t last_arrival_ns_ = 0;
   bool resync_ = true;
 };
 

@@ -120,7 +120,18 @@ safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint6
 }
 
 void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out,
-                         const double* wind) {
+                         const double* wind, bool on_time) {
+  // The first samples' misses are the start-up transient (first wake-ups, page faults).
+  if (!on_time && k >= kMissSpan * 2 && guard_->mode() != safety::Mode::kSafe) {
+    missed_k_[missed_count_ % kMissWindow] = k;
+    ++missed_count_;
+    const std::uint64_t oldest = missed_k_[missed_count_ % kMissWindow];
+    if (missed_count_ >= kMissWindow && k - oldest < kMissSpan) {
+      events_.Alarm(k, "command_missing", static_cast<double>(kMissWindow),
+                    std::to_string(kMissWindow) + " of the last " + std::to_string(kMissSpan) +
+                        " samples had no command by the end of their period (delayed or lost)");
+    }
+  }
   if (guard_->Check(now_ns)) {
     NoteMode(k, "command_timeout",
              "no valid command for " + std::to_string(guard_params_.timeout_ns / 1'000'000) +
@@ -327,7 +338,7 @@ void PlantService::RunLockstep() {
     const double force = guard_->Force(now);
     const double* wind = WindRow(k);
     const bool floors_due = k % static_cast<std::uint64_t>(every) == 0;
-    Watch(k, now, out, wind);
+    Watch(k, now, out, wind, true);
     Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1], floors_due, &cmd);
     // Floors of sample k+1 need the accelerations at the end of this period.
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
@@ -414,7 +425,7 @@ void PlantService::RunRealtime() {
       }
     }
     plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(kSubsteps - pos)], force, wind);
-    Watch(k, next_tick, out, wind);
+    Watch(k, next_tick, out, wind, latency_us >= 0);
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
     Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1],
            k % static_cast<std::uint64_t>(every) == 0, latency_us >= 0 ? &on_time : nullptr);
@@ -455,6 +466,9 @@ int PlantService::Run() {
     RunRealtime();
   }
   UpdateLatencyStats();
+  events_.Send({"", 0, 0, counters_.k.load(), static_cast<double>(counters_.k.load()) * setup_.dt_s,
+                transport::EventKind::kInfo, "loop_finished", 0, 0, 0.0,
+                "the plant ran its last step"});
   counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
   counters_.rejected.fetch_add(static_cast<std::uint64_t>(state_.rejected_commands));
   if (guard_->standby_ignored() > 0) {

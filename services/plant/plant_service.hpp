@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -50,7 +51,8 @@ class PlantService {
   /// Passes a command through the guard; returns its verdict, raises alarms for rejections.
   safety::Verdict Judge(const transport::CommandMsg& cmd, std::uint64_t k, std::int64_t t_rx);
   /// Once per period: the guard's watchdog, saturation, divergence, wind, corrupt commands.
-  void Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out, const double* wind);
+  void Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out, const double* wind,
+             bool on_time);
   void NoteMode(std::uint64_t k, const std::string& code, const std::string& detail);
 
   const service::ServiceOptions& options_;
@@ -80,6 +82,12 @@ class PlantService {
   std::uint64_t reader_rejected_seen_ = 0;
   std::uint64_t wind_missing_seen_ = 0;
   int period_valid_ = 0;
+  // Samples whose command was not there by the end of their period: the last few, to tell a
+  // stalling command stream (delay, drops) from the host's rare stall.
+  static constexpr std::size_t kMissWindow = 5;
+  static constexpr std::uint64_t kMissSpan = 100;
+  std::array<std::uint64_t, kMissWindow> missed_k_{};
+  std::uint64_t missed_count_ = 0;
   int period_source_ = -1;
 
   // Wind rows received and not yet used: a ring of `wind_capacity_` rows.

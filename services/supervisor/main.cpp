@@ -62,7 +62,7 @@ class Supervisor {
       TakeHeartbeats(now);
       if (TakeDirectives(now)) break;
       TakeEvents(now);
-      if (now >= next_tick) {
+      if (now >= next_tick && !finished_) {
         next_tick = now + 10'000'000;
         Apply(machine_.Tick(HealthNow(now), now), now);
       }
@@ -77,17 +77,23 @@ class Supervisor {
  private:
   /// A supervisor that starts while the loop runs (a restart) takes the actuator's mode.
   void Recover() {
-    const std::int64_t until = started_ns_ + 300'000'000;
+    // Long enough for discovery: the plant's heartbeat (TRANSIENT_LOCAL) and its outputs.
+    const std::int64_t until = started_ns_ + 1'000'000'000;
     while (rt::MonotonicNs() < until && !service::StopRequested()) {
       heartbeats_->Wait(std::chrono::milliseconds(20));
       const std::int64_t now = rt::MonotonicNs();
       TakeHeartbeats(now);
       TakeOutputs(now);
-      if (have_output_) break;
+      if (tracked_["plant"].received_ns >= 0 &&
+          (have_output_ || tracked_["plant"].last.state != transport::ServiceState::kRunning)) {
+        break;
+      }
     }
     const Tracked& plant = tracked_["plant"];
     if (plant.received_ns < 0 || plant.last.state != transport::ServiceState::kRunning) {
-      spdlog::info("no loop running yet: STANDBY");
+      spdlog::info("no loop running yet ({}, {}): STANDBY",
+                   plant.received_ns < 0 ? "no plant heartbeat" : "plant not running",
+                   have_output_ ? "plant outputs seen" : "no plant output");
       return;
     }
     const Mode m = have_output_ ? actuator_ : static_cast<Mode>(plant.last.mode);
@@ -153,8 +159,26 @@ class Supervisor {
   void TakeEvents(std::int64_t now) {
     transport::EventMsg e;
     while (events_in_->Take(e)) {
-      if (e.source == o_.name || e.kind != transport::EventKind::kAlarm) continue;
+      if (e.source == "plant" && e.code == "loop_finished") {
+        Finish(now);
+        continue;
+      }
+      if (finished_ || e.source == o_.name || e.kind != transport::EventKind::kAlarm) continue;
       Apply(machine_.OnAlarm(e.code, e.source + ": " + e.detail, now), now);
+    }
+  }
+
+  /// The loop is over: back to STANDBY, and the silence that follows is no alarm.
+  void Finish(std::int64_t now) {
+    if (finished_) return;
+    finished_ = true;
+    const Mode from = machine_.mode();
+    machine_ = supervisor::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), Mode::kStandby,
+                                             "the loop finished", false, now);
+    if (from != Mode::kStandby) {
+      Apply(supervisor::Decision{from, Mode::kStandby, "loop_finished",
+                                 "the plant ran its last step", false, false},
+            now);
     }
   }
 
@@ -275,6 +299,7 @@ class Supervisor {
   std::int64_t last_output_ns_ = 0;
   Mode actuator_ = Mode::kStandby;
   double since_s_ = 0.0;
+  bool finished_ = false;
   std::uint64_t directive_seq_ = 0;
   transport::StatusMsg status_;
 };

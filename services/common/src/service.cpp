@@ -135,7 +135,7 @@ EventPublisher::EventPublisher(transport::Participant& p, std::string source, do
       repeat_ns_(repeat_ns) {}
 
 bool EventPublisher::Alarm(std::uint64_t k, const std::string& code, double value,
-                           const std::string& detail) {
+                           const std::string& detail, double t_s) {
   const std::int64_t now = rt::MonotonicNs();
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -150,7 +150,7 @@ bool EventPublisher::Alarm(std::uint64_t k, const std::string& code, double valu
   }
   transport::EventMsg e;
   e.k = k;
-  e.t_s = static_cast<double>(k) * dt_s_;
+  e.t_s = t_s >= 0 ? t_s : static_cast<double>(k) * dt_s_;
   e.kind = transport::EventKind::kAlarm;
   e.code = code;
   e.value = std::isfinite(value) ? value : 0.0;

@@ -146,7 +146,9 @@ class EventPublisher {
   EventPublisher(transport::Participant& p, std::string source, double dt_s,
                  std::int64_t repeat_ns = 50'000'000);
   /// Sends alarm `code` unless the same code was sent less than `repeat` ago. Returns true if sent.
-  bool Alarm(std::uint64_t k, const std::string& code, double value, const std::string& detail);
+  /// t_s: simulated time of the alarm if not k × dt (e.g. a gap that began after sample k).
+  bool Alarm(std::uint64_t k, const std::string& code, double value, const std::string& detail,
+             double t_s = -1.0);
   void Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
                   const std::string& code, const std::string& detail);
   void Send(transport::EventMsg e);
