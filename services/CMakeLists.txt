@@ -25,3 +25,8 @@ add_subdirectory(cli)
 amdtdc_add_test(NAME service_test LABEL unit
   SOURCES common/tests/deadline_counter_test.cpp
   LIBS amdtdc::service)
+
+amdtdc_add_test(NAME supervisor_test LABEL unit
+  SOURCES supervisor/tests/machine_test.cpp supervisor/machine.cpp
+  LIBS amdtdc::safety)
+target_include_directories(supervisor_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/supervisor)

@@ -19,3 +19,21 @@ amdtdc_add_test(NAME timing_test LABEL timing SERIAL
   SOURCES realtime_test.cpp deadline_test.cpp
   LIBS amdtdc::service amdtdc::transport amdtdc::common)
 add_dependencies(timing_test ${AMDTDC_SERVICES} amdtdc-deadline-probe)
+
+# The fault campaign, one test per row; realtime, so alone like the timing tests.
+amdtdc_add_test(NAME faults_test LABEL faults SERIAL
+  SOURCES faults/faults_test.cpp
+  LIBS amdtdc::common)
+add_dependencies(faults_test ${AMDTDC_SERVICES})
+
+# amdtdc-recorder in a launch, the CSV converter and replay of its recording.
+amdtdc_add_test(NAME recorder_test LABEL integration
+  SOURCES recorder_test.cpp
+  LIBS amdtdc::record amdtdc::transport amdtdc::common)
+add_dependencies(recorder_test ${AMDTDC_SERVICES} amdtdc-recorder)
+
+# Realtime recording over 60 s: alone, like the other timing tests.
+amdtdc_add_test(NAME recorder_realtime_test LABEL timing SERIAL
+  SOURCES recorder_realtime_test.cpp
+  LIBS amdtdc::common)
+add_dependencies(recorder_realtime_test ${AMDTDC_SERVICES} amdtdc-recorder)

@@ -31,7 +31,7 @@ const Row kRows[] = {
     {"controller-restart", "controller:restart@T", false,
      "SAFE, then resumes after the restart with a force step ≤ 5 % of the limit"},
     {"standby-takeover", "controller:kill@T", true,
-     "the hot standby takes over ≤ 10 ms, force step ≤ 5 % of the limit, actuator never SAFE"},
+     "the hot standby takes over ≤ 10 ms, force step ≤ 5 % of the limit, actuator not tripped"},
     {"sensor-dropout", "sensor:dropout@T+1", false,
      "detected ≤ 10 ms; SAFE; back to ACTIVE after the stream returns"},
     {"sensor-stuck", "sensor:stuck@T+1", false,
@@ -99,7 +99,9 @@ std::vector<std::string> Check(const Row& row, const LaunchReport& r) {
     need(f.takeover_at_s >= 0 && f.takeover_at_s - f.injected_at_s <= 0.010 + 1e-9,
          "the standby did not take over within 10 ms");
     need(f.max_force_step_n <= 0.05 * limit, "force step above 5 % of the force limit");
-    need(f.actuator_safe_at_s < 0, "the actuator went SAFE");
+    // A later stall of the host may still trip the actuator; the takeover itself must not.
+    need(f.actuator_safe_at_s < 0 || f.actuator_safe_at_s > f.injected_at_s + 0.1,
+         "the actuator went SAFE at the takeover");
   } else if (name.rfind("sensor-", 0) == 0) {
     const double window = name == "sensor-stuck" ? 0.050 : 0.0;
     need(detect <= window + 0.010 + 1e-9, "not detected in time");

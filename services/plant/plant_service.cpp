@@ -165,11 +165,20 @@ void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantO
     saturated_run_ = 0;
   }
   // Divergence: the closed loop beyond the uncontrolled twin's envelope (with a floor for
-  // the first seconds, when both are nearly still).
+  // the first seconds, when both are nearly still), for 0.1 s in a row while the loop is
+  // closed and settled. Not while SAFE or just after a change of mode: releasing or taking up
+  // a force of kilonewtons moves the acceleration by force / floor mass at once, which is no
+  // divergence.
   plant_.Step(twin_, 0.0, wind, nullptr);
   twin_envelope_mps2_ = std::max(twin_envelope_mps2_, std::abs(plant_.Output(twin_).accel_mps2));
   const double bound = safety_.divergence_factor * std::max(twin_envelope_mps2_, 0.05);
-  if (std::abs(out.accel_mps2) > bound) {
+  const bool closed = guard_->mode() == safety::Mode::kActive ||
+                      guard_->mode() == safety::Mode::kDegraded;
+  if (!closed) settled_from_k_ = k + static_cast<std::uint64_t>(std::llround(1.0 / setup_.dt_s));
+  diverging_run_ = closed && k >= settled_from_k_ && std::abs(out.accel_mps2) > bound
+                       ? diverging_run_ + 1
+                       : 0;
+  if (diverging_run_ * setup_.dt_s >= 0.1) {
     events_.Alarm(k, "divergence", out.accel_mps2,
                   "top-floor acceleration beyond " + std::to_string(safety_.divergence_factor) +
                       " × the uncontrolled envelope");

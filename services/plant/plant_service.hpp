@@ -78,6 +78,8 @@ class PlantService {
   sim::PlantState twin_;
   double twin_envelope_mps2_ = 0.0;
   std::uint64_t saturated_run_ = 0;
+  std::uint64_t diverging_run_ = 0;
+  std::uint64_t settled_from_k_ = 0;  ///< the divergence check waits 1 s after engaging
   std::uint64_t saturated_seen_ = 0;
   std::uint64_t reader_rejected_seen_ = 0;
   std::uint64_t wind_missing_seen_ = 0;

@@ -2,6 +2,7 @@
 // `--out DIR` (docs/recording.md), for `amdtdc recording-csv` and `amdtdc replay`.
 #include <spdlog/spdlog.h>
 
+#include "amdtdc/common/realtime.hpp"
 #include "amdtdc/service/service.hpp"
 #include "recorder_service.hpp"
 
@@ -12,10 +13,13 @@ int main(int argc, char** argv) {
   return amdtdc::service::RunService(o, [&] {
     // The scenario is not needed to record, but a bad one is refused as every service does.
     const amdtdc::config::Scenario scenario = amdtdc::service::LoadScenario(o);
-    spdlog::info("scenario {}, domain {}, recording into {}", scenario.file.string(), o.domain,
-                 o.out);
-    // No EnableRealtime: the recorder must never preempt the loop's processes. Its readers are
-    // best effort, so however late it runs it cannot slow a loop writer down.
+    spdlog::info("scenario {}, domain {}", scenario.file.string(), o.domain);
+    // SCHED_FIFO (RecorderPriority), inherited by the Fast DDS receive threads. At normal
+    // priority it was starved by the FIFO loop processes in lockstep until its socket buffer
+    // overflowed: 565 of 5000 samples recorded. Its readers are best effort, so however late it
+    // runs it cannot slow a loop writer down. The disk writer thread runs at normal priority.
+    const auto r = amdtdc::rt::EnableRealtime(amdtdc::recorder::RecorderPriority(o.pacing));
+    if (!r.warnings.empty()) spdlog::warn("{}", r.warnings);
     amdtdc::transport::Participant participant({o.domain, "amdtdc-recorder", o.qos_file});
     amdtdc::service::Counters counters;
     amdtdc::recorder::RecorderService recorder(o, participant, counters);

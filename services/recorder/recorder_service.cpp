@@ -232,6 +232,7 @@ void RecorderService::TakeSupervision() {
 }
 
 void RecorderService::WriteLoop() {
+  rt::UseNormalScheduling();  // the disk may stall; the takers must not wait behind it
   std::int64_t next_flush = rt::MonotonicNs() + kFlushEveryNs;
   while (true) {
     // Read before writing: a taker that ends after this has queued nothing we will miss.

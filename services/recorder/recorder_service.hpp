@@ -11,6 +11,15 @@
 
 namespace amdtdc::recorder {
 
+/// SCHED_FIFO priority of the recorder's receiving and taking threads (main.cpp says why).
+/// Realtime: below the loop services' 60, which are idle most of each period, so the recorder
+/// keeps up without ever delaying them. Lockstep: equal to them, because there the loop runs
+/// flat out and keeps both cores busy; at a lower priority the recorder went unscheduled for
+/// 120 ms and its socket buffer overflowed (188 of 5000 samples lost). Equal FIFO priorities
+/// never preempt each other: each waits only until the running thread blocks, which loop
+/// threads do at every hop.
+inline int RecorderPriority(service::Pacing p) { return p == service::Pacing::kLockstep ? 60 : 50; }
+
 class Channel;
 
 /// amdtdc-recorder: writes every sample of the loop topics (plant output, measurement,

@@ -15,12 +15,12 @@ constexpr std::int64_t kDirectiveGraceNs = 100'000'000;
 }  // namespace
 
 Severity SeverityOf(const std::string& code) {
-  if (code == "divergence" || code == "plant_silent" || code == "operator_safe") {
+  if (code == "divergence" || code == "operator_safe") {
     return Severity::kLatch;
   }
   if (code == "command_timeout" || code == "measurement_gap" || code == "measurement_stuck" ||
       code == "controller_lost" || code == "sensor_lost" || code == "plant_lost" ||
-      code == "actuator_safe") {
+      code == "actuator_safe" || code == "plant_silent") {
     return Severity::kSafe;
   }
   if (StartsWith(code, "measurement_") || StartsWith(code, "command_") ||
@@ -37,7 +37,11 @@ SupervisorMachine::SupervisorMachine(std::int64_t readmit_ns, Mode initial, std:
       mode_(initial),
       reason_(std::move(reason)),
       latched_(latched),
-      last_directive_ns_(now_ns) {}
+      last_directive_ns_(now_ns),
+      // Taken up in SAFE or DEGRADED (a restart): why is not known, so wait a full
+      // readmission interval before calling anything clean.
+      quiet_until_ns_(initial == Mode::kSafe || initial == Mode::kDegraded ? now_ns + readmit_ns
+                                                                           : now_ns) {}
 
 Decision SupervisorMachine::Go(Mode to, const std::string& code, const std::string& reason,
                                std::int64_t now_ns) {
@@ -49,6 +53,7 @@ Decision SupervisorMachine::Go(Mode to, const std::string& code, const std::stri
 }
 
 bool SupervisorMachine::Clean(std::int64_t now_ns, Severity at_least) const {
+  if (now_ns < quiet_until_ns_) return false;
   for (const auto& [code, t] : last_raised_) {
     if (now_ns - t >= readmit_ns_) continue;
     const Severity s = SeverityOf(code);
@@ -137,12 +142,19 @@ std::optional<Decision> SupervisorMachine::Tick(const Health& h, std::int64_t no
     if (h.plant_running && !h.plant_stream_ok) {
       return Go(Mode::kSafe, "plant_silent", "no plant output: is amdtdc-plant running?", now_ns);
     }
+    // The most severe decides, not the first in name order: primary_controller_lost (degrade)
+    // sorts before sensor_lost (safe).
+    const std::string* worst = nullptr;
     for (const auto& [code, t] : last_raised_) {
-      if (t != now_ns) continue;
-      const Severity s = SeverityOf(code);
-      if (s >= Severity::kSafe) return Go(Mode::kSafe, code, lost_reason(), now_ns);
+      if (t == now_ns && (worst == nullptr || SeverityOf(code) > SeverityOf(*worst))) {
+        worst = &code;
+      }
+    }
+    if (worst != nullptr) {
+      const Severity s = SeverityOf(*worst);
+      if (s >= Severity::kSafe) return Go(Mode::kSafe, *worst, lost_reason(), now_ns);
       if (s == Severity::kDegrade && mode_ == Mode::kActive) {
-        return Go(Mode::kDegraded, code, lost_reason(), now_ns);
+        return Go(Mode::kDegraded, *worst, lost_reason(), now_ns);
       }
     }
     // The actuator went SAFE by itself and its alarm did not reach us.

@@ -43,7 +43,7 @@ struct Decision {
 ///   STANDBY ──arm (all alive, loop running)──► ACTIVE ◄──clean readmit_s── DEGRADED
 ///   ACTIVE ──degrade alarm──► DEGRADED;  ACTIVE/DEGRADED ──safe alarm──► SAFE
 ///   SAFE ──clean readmit_s, not latched, a controller alive──► ACTIVE
-///   any ──operator safe / latching alarm──► SAFE (latched) ──operator resume, clean──► ACTIVE
+///   any ──operator safe / divergence──► SAFE (latched) ──operator resume, clean──► ACTIVE
 class SupervisorMachine {
  public:
   SupervisorMachine(std::int64_t readmit_ns, safety::Mode initial, std::string reason,
@@ -74,6 +74,7 @@ class SupervisorMachine {
   bool latched_;
   bool arm_requested_ = false;
   std::int64_t last_directive_ns_;
+  std::int64_t quiet_until_ns_;
   std::map<std::string, std::int64_t> last_raised_;
 };
 

@@ -59,7 +59,7 @@ const std::vector<KeyInfo>& KnownKeys() {
       {"safety.spike_mps2", "acceleration jump between consecutive samples that is a spike, m/s² (1)"},
       {"safety.max_accel_mps2", "plausible range of the top-floor acceleration, m/s² (20)"},
       {"safety.heartbeat_timeout_s", "supervisor: a service whose heartbeat is this old is dead, s (0.5)"},
-      {"safety.stream_timeout_s", "supervisor: no plant output this long → SAFE, s (0.02)"},
+      {"safety.stream_timeout_s", "supervisor: no plant output this long → SAFE, s (0.05)"},
       {"safety.saturation_alarm_s", "force at its limit this long in a row → DEGRADED, s (1)"},
       {"safety.divergence_factor", "closed-loop response beyond this × the uncontrolled envelope → SAFE (1.5)"},
       {"sim.dt_s", "control period and integration step, s (0.001)"},

@@ -77,7 +77,7 @@ struct SafetyConfig {
   double spike_mps2 = 1.0;            ///< acceleration jump between samples that is a spike
   double max_accel_mps2 = 20.0;       ///< plausible range of the top-floor acceleration
   double heartbeat_timeout_s = 0.5;   ///< supervisor: a service silent this long is dead
-  double stream_timeout_s = 0.02;     ///< supervisor: no plant output this long → SAFE
+  double stream_timeout_s = 0.05;     ///< supervisor: no plant output this long → SAFE
   double saturation_alarm_s = 1.0;    ///< force at its limit this long in a row → DEGRADED
   double divergence_factor = 1.5;     ///< closed loop beyond this × the uncontrolled envelope → SAFE
 };
