@@ -20,8 +20,7 @@ std::string TopicEntry(const std::string& index, const std::string& name) {
 /// The entry of summary.json's processes[] for one service.
 std::string ProcessEntry(const std::string& summary, const std::string& name) {
   std::smatch m;
-  if (std::regex_search(summary, m,
-                        std::regex("\\{[^{}]*\"name\": \"" + name + "\"[^{}]*\\}"))) {
+  if (std::regex_search(summary, m, std::regex("\\{[^{}]*\"name\": \"" + name + "\"[^{}]*\\}"))) {
     return m[0];
   }
   return {};
@@ -29,10 +28,11 @@ std::string ProcessEntry(const std::string& summary, const std::string& name) {
 
 TEST(RecorderRealtime, SixtySecondsRecordEverySampleTheLoopWrote) {
   const fs::path dir = TempDir("recorder_realtime60");
-  const Result r = RunBin("amdtdc", "launch --mode realtime --duration 60 --record --no-figures "
-                                    "--domain " +
-                                        std::to_string(UniqueDomain(67)) + " --config " +
-                                        kPreset.string() + " --out " + dir.string());
+  const Result r = RunBin("amdtdc",
+                          "launch --mode realtime --duration 60 --record --no-figures "
+                          "--domain " +
+                              std::to_string(UniqueDomain(67)) + " --config " + kPreset.string() +
+                              " --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string summary = ReadAll(dir / "summary.json");
   const std::string index = ReadAll(dir / "recording" / "index.json");

@@ -24,12 +24,6 @@ controller:
   ref_damping: 1.0
   tde: aligned
 
-actuator:
-  # The paper gives no actuator limit. 150 kN lies above the largest force any b̂/b of Fig. 5
-  # asks for (113 kN at 0.51), so the paper's results are unchanged, and gives the fail-safe
-  # (docs/safety.md) a finite limit to hold every applied force within.
-  force_limit_n: 150000
-
 sim:
   dt_s: 0.001
   duration_s: 600

@@ -148,6 +148,15 @@ int FaultCampaign(const CampaignOptions& o) {
       throw InputError("--only " + n + ": no such row; rows: " + names);
     }
   }
+  // The bounds are relative to the force limit: a scenario without one gets --force-limit.
+  ScenarioOptions scenario = o.scenario;
+  if (!std::isfinite(LoadScenario(scenario).actuator.force_limit_n)) {
+    char set[64];
+    std::snprintf(set, sizeof set, "actuator.force_limit_n=%.17g", o.force_limit_n);
+    scenario.sets.insert(scenario.sets.begin(), set);
+    std::fprintf(stderr, "the scenario has no actuator force limit: using --force-limit %g N\n",
+                 o.force_limit_n);
+  }
   const fs::path dir = o.out;
   PrepareOutDir(dir);
   const double duration = o.at_s + o.after_s;
@@ -156,8 +165,8 @@ int FaultCampaign(const CampaignOptions& o) {
   csv << "fault,spec,detection_latency_ms,detected_by,mode_reached,peak_force_after_n,"
          "recovered_at_s,max_force_step_n,late,lost,rejected,pass,failed_bounds\n";
   md << "# Fault campaign\n\n"
-     << "Paper preset, b̂/b = 5, realtime, each fault injected at t = " << o.at_s << " s of a "
-     << duration << " s run.\n\n"
+     << "Scenario `" << o.scenario.config << "`, realtime, each fault injected at t = " << o.at_s
+     << " s of a " << duration << " s run.\n\n"
      << "| fault | detection (ms) | detected by | mode reached | peak force after (kN) | "
         "recovered at (s) | max force step (N) | late / lost / rejected | within bounds |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
@@ -167,7 +176,7 @@ int FaultCampaign(const CampaignOptions& o) {
     std::fprintf(stderr, "\n[%zu/%zu] %s\n", i + 1, rows.size(), row.name);
     LaunchReport report;
     LaunchOptions lo;
-    lo.scenario = o.scenario;
+    lo.scenario = scenario;
     lo.mode = "realtime";
     lo.duration_s = duration;
     lo.out = (dir / row.name).string();

@@ -10,6 +10,7 @@
 #include <memory>
 #include <queue>
 #include <thread>
+#include <type_traits>
 
 #include "amdtdc/common/error.hpp"
 #include "amdtdc/common/realtime.hpp"
@@ -121,29 +122,38 @@ FileSummary Scan(record::RecordReader& r, const fs::path& file) {
 
 FileSummary ScanFile(const fs::path& file) {
   record::RecordReader r(file);
-  const std::string& type = r.type();
-  using namespace transport;
-  if (type == "PlantOutputMsg") return Scan<PlantOutputMsg>(r, file);
-  if (type == "MeasurementMsg") return Scan<MeasurementMsg>(r, file);
-  if (type == "CommandMsg") return Scan<CommandMsg>(r, file);
-  if (type == "StatusMsg") return Scan<StatusMsg>(r, file);
-  if (type == "HeartbeatMsg") return Scan<HeartbeatMsg>(r, file);
-  if (type == "EventMsg") return Scan<EventMsg>(r, file);
-  if (type == "DirectiveMsg") return Scan<DirectiveMsg>(r, file);
-  throw InputError(file.string() + ": type=" + type + " is not a recorded message type");
+  FileSummary s;
+  const bool known = record::WithRecordedType(
+      r.type(), [&](auto id) { s = Scan<typename decltype(id)::type>(r, file); });
+  if (!known) throw InputError(file.string() + ": type=" + r.type() + " is not a recorded type");
+  return s;
+}
+
+/// The writer profile each recorded topic is replayed with.
+template <typename Msg>
+const char* ReplayProfile() {
+  namespace qos = transport::profile;
+  if constexpr (std::is_same_v<Msg, transport::StatusMsg> ||
+                std::is_same_v<Msg, transport::HeartbeatMsg>) {
+    return qos::kStatusWriter;
+  } else if constexpr (std::is_same_v<Msg, transport::EventMsg>) {
+    return qos::kEventWriter;
+  } else if constexpr (std::is_same_v<Msg, transport::DirectiveMsg>) {
+    return qos::kDirectiveWriter;
+  } else {
+    static_assert(record::TopicOf<Msg>::kInfo.loop);
+    return qos::kLoopWriter;
+  }
 }
 
 std::unique_ptr<Source> MakeSource(const fs::path& file, const std::string& type,
                                    transport::Participant& p) {
-  using namespace transport;
-  namespace qos = transport::profile;
-  if (type == "PlantOutputMsg") return std::make_unique<TypedSource<PlantOutputMsg>>(file, p, qos::kLoopWriter);
-  if (type == "MeasurementMsg") return std::make_unique<TypedSource<MeasurementMsg>>(file, p, qos::kLoopWriter);
-  if (type == "CommandMsg") return std::make_unique<TypedSource<CommandMsg>>(file, p, qos::kLoopWriter);
-  if (type == "StatusMsg") return std::make_unique<TypedSource<StatusMsg>>(file, p, qos::kStatusWriter);
-  if (type == "HeartbeatMsg") return std::make_unique<TypedSource<HeartbeatMsg>>(file, p, qos::kStatusWriter);
-  if (type == "EventMsg") return std::make_unique<TypedSource<EventMsg>>(file, p, qos::kEventWriter);
-  return std::make_unique<TypedSource<DirectiveMsg>>(file, p, qos::kDirectiveWriter);
+  std::unique_ptr<Source> source;
+  record::WithRecordedType(type, [&](auto id) {
+    using Msg = typename decltype(id)::type;
+    source = std::make_unique<TypedSource<Msg>>(file, p, ReplayProfile<Msg>());
+  });
+  return source;
 }
 
 void WaitForReaders(const std::vector<std::unique_ptr<Source>>& sources, int domain) {
@@ -154,8 +164,8 @@ void WaitForReaders(const std::vector<std::unique_ptr<Source>>& sources, int dom
   if (matched()) return;
   std::fprintf(stderr, "replay: waiting up to %.0f s for a reader on domain %d ...\n",
                kWaitForReadersS, domain);
-  const auto give_up = std::chrono::steady_clock::now() +
-                       std::chrono::duration<double>(kWaitForReadersS);
+  const auto give_up =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(kWaitForReadersS);
   while (!matched() && std::chrono::steady_clock::now() < give_up && g_signal.load() == 0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
@@ -271,8 +281,8 @@ int Replay(const ReplayOptions& o) {
   char pace[32] = "fast";
   if (!o.fast) std::snprintf(pace, sizeof pace, "speed %g", o.speed);
   std::printf("replayed %llu of %llu samples (%.2f s recorded) in %.2f s on domain %d (%s)%s\n",
-              static_cast<unsigned long long>(done), static_cast<unsigned long long>(total),
-              span_s, wall_s, o.domain, pace, g_signal.load() ? ", stopped by a signal" : "");
+              static_cast<unsigned long long>(done), static_cast<unsigned long long>(total), span_s,
+              wall_s, o.domain, pace, g_signal.load() ? ", stopped by a signal" : "");
   for (const auto& s : sources) {
     std::printf("  %-14s %10llu sent", s->name().c_str(), static_cast<unsigned long long>(s->sent));
     if (s->refused > 0) {

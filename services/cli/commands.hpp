@@ -82,6 +82,8 @@ struct CampaignOptions {
   std::vector<std::string> only;  ///< row names; empty: every row
   double at_s = 15.0;             ///< when each fault is injected
   double after_s = 6.0;           ///< how long each run goes on after it
+  /// actuator.force_limit_n for a scenario without one: the bounds are relative to it.
+  double force_limit_n = 150000.0;
 };
 
 struct CtlOptions {

@@ -129,6 +129,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   campaign->add_option("--after", cao.after_s, "how long each run goes on after it, s (default 6)")
       ->check(CLI::PositiveNumber);
+  campaign->add_option("--force-limit", cao.force_limit_n,
+                       "actuator force limit, N, for a scenario without one (default 150000)")
+      ->check(CLI::PositiveNumber);
 
   amdtdc::cli::FitOptions fo;
   auto* fit = app.add_subcommand(

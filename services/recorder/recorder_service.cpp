@@ -65,9 +65,8 @@ class Channel {
       const bool any = distinct > 0;
       j.Number("first_k", any ? static_cast<double>(ks_.front()) : std::nan(""));
       j.Number("last_k", any ? static_cast<double>(ks_[distinct - 1]) : std::nan(""));
-      j.Integer("missing_k", any ? static_cast<long long>(ks_[distinct - 1] - ks_.front() + 1 -
-                                                          distinct)
-                                 : 0);
+      j.Integer("missing_k",
+                any ? static_cast<long long>(ks_[distinct - 1] - ks_.front() + 1 - distinct) : 0);
       j.Integer("duplicate_k", static_cast<long long>(file_.records() - distinct));
     }
     j.Integer("dropped", static_cast<long long>(dropped()));
@@ -148,8 +147,7 @@ bool ForUs(const transport::DirectiveMsg& d) { return d.target == "*" || d.targe
 }  // namespace
 
 RecorderService::RecorderService(const service::ServiceOptions& o,
-                                 transport::Participant& participant,
-                                 service::Counters& counters)
+                                 transport::Participant& participant, service::Counters& counters)
     : options_(o), dir_(o.out), counters_(counters) {
   if (o.out.empty()) throw InputError("--out DIR is required: the folder to record into");
   std::error_code ec;
@@ -190,7 +188,8 @@ RecorderService::~RecorderService() = default;
 std::string RecorderService::Unmatched() const {
   std::string missing;
   for (const auto& c : loop_) {
-    if (c->MatchedWriters() < 1) missing += (missing.empty() ? "" : ", ") + std::string(c->info().name);
+    if (c->MatchedWriters() < 1)
+      missing += (missing.empty() ? "" : ", ") + std::string(c->info().name);
   }
   return missing;
 }

@@ -14,7 +14,8 @@ using Bytes = std::vector<std::uint8_t>;
 // Byte by byte rather than memcpy: the file is little-endian whatever the host is.
 template <typename U>
 void PutLe(Bytes& out, U u) {
-  for (std::size_t i = 0; i < sizeof(U); ++i) out.push_back(static_cast<std::uint8_t>(u >> (8 * i)));
+  for (std::size_t i = 0; i < sizeof(U); ++i)
+    out.push_back(static_cast<std::uint8_t>(u >> (8 * i)));
 }
 
 struct Encoder {
@@ -27,15 +28,11 @@ struct Encoder {
   void Put(bool b) { out.push_back(b ? 1 : 0); }
   void Put(double d) { PutLe(out, std::bit_cast<std::uint64_t>(d)); }
   template <typename T>
-    requires std::is_integral_v<T>
-  void Put(T i) {
-    PutLe(out, static_cast<std::make_unsigned_t<T>>(i));
-  }
+  requires std::is_integral_v<T>
+  void Put(T i) { PutLe(out, static_cast<std::make_unsigned_t<T>>(i)); }
   template <typename E>
-    requires std::is_enum_v<E>
-  void Put(E e) {
-    Put(static_cast<std::underlying_type_t<E>>(e));
-  }
+  requires std::is_enum_v<E>
+  void Put(E e) { Put(static_cast<std::underlying_type_t<E>>(e)); }
   void Put(const std::string& s) {
     Put(static_cast<std::uint32_t>(s.size()));
     out.insert(out.end(), s.begin(), s.end());
@@ -61,7 +58,8 @@ struct Decoder {
   bool GetLe(U& u) {
     if (in.size() - pos < sizeof(U)) return false;
     u = 0;
-    for (std::size_t i = 0; i < sizeof(U); ++i) u |= static_cast<U>(static_cast<U>(in[pos + i]) << (8 * i));
+    for (std::size_t i = 0; i < sizeof(U); ++i)
+      u |= static_cast<U>(static_cast<U>(in[pos + i]) << (8 * i));
     pos += sizeof(U);
     return true;
   }
@@ -78,7 +76,7 @@ struct Decoder {
     return true;
   }
   template <typename T>
-    requires std::is_integral_v<T>
+  requires std::is_integral_v<T>
   bool Get(T& i) {
     std::make_unsigned_t<T> u = 0;
     if (!GetLe(u)) return false;
@@ -86,7 +84,7 @@ struct Decoder {
     return true;
   }
   template <typename E>
-    requires std::is_enum_v<E>
+  requires std::is_enum_v<E>
   bool Get(E& e) {
     std::uint8_t u = 0;
     if (!GetLe(u) || u > internal::EnumMax(E{})) return false;
@@ -140,12 +138,22 @@ void Encode(const transport::HeartbeatMsg& m, Bytes& out) { EncodeFields(m, out)
 void Encode(const transport::EventMsg& m, Bytes& out) { EncodeFields(m, out); }
 void Encode(const transport::DirectiveMsg& m, Bytes& out) { EncodeFields(m, out); }
 
-bool Decode(std::span<const std::uint8_t> b, transport::PlantOutputMsg& m) { return DecodeFields(b, m); }
-bool Decode(std::span<const std::uint8_t> b, transport::MeasurementMsg& m) { return DecodeFields(b, m); }
-bool Decode(std::span<const std::uint8_t> b, transport::CommandMsg& m) { return DecodeFields(b, m); }
+bool Decode(std::span<const std::uint8_t> b, transport::PlantOutputMsg& m) {
+  return DecodeFields(b, m);
+}
+bool Decode(std::span<const std::uint8_t> b, transport::MeasurementMsg& m) {
+  return DecodeFields(b, m);
+}
+bool Decode(std::span<const std::uint8_t> b, transport::CommandMsg& m) {
+  return DecodeFields(b, m);
+}
 bool Decode(std::span<const std::uint8_t> b, transport::StatusMsg& m) { return DecodeFields(b, m); }
-bool Decode(std::span<const std::uint8_t> b, transport::HeartbeatMsg& m) { return DecodeFields(b, m); }
+bool Decode(std::span<const std::uint8_t> b, transport::HeartbeatMsg& m) {
+  return DecodeFields(b, m);
+}
 bool Decode(std::span<const std::uint8_t> b, transport::EventMsg& m) { return DecodeFields(b, m); }
-bool Decode(std::span<const std::uint8_t> b, transport::DirectiveMsg& m) { return DecodeFields(b, m); }
+bool Decode(std::span<const std::uint8_t> b, transport::DirectiveMsg& m) {
+  return DecodeFields(b, m);
+}
 
 }  // namespace amdtdc::record

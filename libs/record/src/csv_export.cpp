@@ -97,7 +97,7 @@ struct ValueRow {
   }
   void Put(bool b) { out += b ? '1' : '0'; }
   template <typename T>
-    requires std::is_integral_v<T>
+  requires std::is_integral_v<T>
   void Put(T i) {
     char buf[24];
     // uint8 fields are numbers (modes, flags), not characters.
@@ -108,10 +108,8 @@ struct ValueRow {
     }
   }
   template <typename E>
-    requires std::is_enum_v<E>
-  void Put(E e) {
-    Put(static_cast<std::underlying_type_t<E>>(e));
-  }
+  requires std::is_enum_v<E>
+  void Put(E e) { Put(static_cast<std::underlying_type_t<E>>(e)); }
   void Put(const std::string& s) { AppendQuoted(out, s); }
   void Put(const std::vector<std::string>& v) {
     std::string joined;
@@ -180,15 +178,13 @@ CsvExport ExportCsv(const fs::path& record_file, const fs::path& out_dir) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw RecordError(out_dir.string() + ": cannot create the folder: " + ec.message());
-  const std::string& type = reader.type();
-  if (type == "PlantOutputMsg") return Convert<transport::PlantOutputMsg>(reader, out_dir);
-  if (type == "MeasurementMsg") return Convert<transport::MeasurementMsg>(reader, out_dir);
-  if (type == "CommandMsg") return Convert<transport::CommandMsg>(reader, out_dir);
-  if (type == "StatusMsg") return Convert<transport::StatusMsg>(reader, out_dir);
-  if (type == "HeartbeatMsg") return Convert<transport::HeartbeatMsg>(reader, out_dir);
-  if (type == "EventMsg") return Convert<transport::EventMsg>(reader, out_dir);
-  if (type == "DirectiveMsg") return Convert<transport::DirectiveMsg>(reader, out_dir);
-  throw RecordError(record_file.string() + ": type=" + type + " is not a recorded message type");
+  CsvExport result;
+  const bool known = WithRecordedType(reader.type(), [&](auto id) {
+    result = Convert<typename decltype(id)::type>(reader, out_dir);
+  });
+  if (known) return result;
+  throw RecordError(record_file.string() + ": type=" + reader.type() +
+                    " is not a recorded message type");
 }
 
 }  // namespace amdtdc::record

@@ -104,8 +104,8 @@ TEST(CsvExport, ErrorsNameTheFile) {
     ExportCsv(dir / "bad.amdrec", dir);
     FAIL() << "no error";
   } catch (const RecordError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              (dir / "bad.amdrec").string() + ": byte 0: not an amdtdc recording (no AMDREC1 magic)");
+    EXPECT_EQ(std::string(e.what()), (dir / "bad.amdrec").string() +
+                                         ": byte 0: not an amdtdc recording (no AMDREC1 magic)");
   }
 }
 

@@ -54,7 +54,8 @@ std::string ErrorOf(const std::function<void()>& f) {
   return "(no error)";
 }
 
-constexpr std::size_t kHeaderBytes = 8 + sizeof("topic=amdtdc/plant_output type=PlantOutputMsg version=1") - 1 + 1;
+constexpr std::size_t kHeaderBytes =
+    8 + sizeof("topic=amdtdc/plant_output type=PlantOutputMsg version=1") - 1 + 1;
 constexpr std::size_t kPlantRecordBytes = 4 + 8 + 57;
 
 TEST(RecordFile, HeaderIsMagicThenOneTextLine) {
@@ -125,8 +126,9 @@ TEST(RecordFile, BadHeaderLineIsRefused) {
   const fs::path f = Dir("headerline") / "x.amdrec";
   Put(f, "AMDREC1\ntopic=amdtdc/command version=1\n");
   EXPECT_EQ(ErrorOf([&] { RecordReader r(f); }),
-            f.string() + ": byte 8: header line 'topic=amdtdc/command version=1' lacks topic=, "
-                         "type= or version=");
+            f.string() +
+                ": byte 8: header line 'topic=amdtdc/command version=1' lacks topic=, "
+                "type= or version=");
   Put(f, "AMDREC1\ntopic=amdtdc/command type=CommandMsg version=2\n");
   EXPECT_EQ(ErrorOf([&] { RecordReader r(f); }),
             f.string() + ": byte 8: version=2: this build reads version 1");
@@ -160,9 +162,8 @@ TEST(RecordFile, CorruptRecordsNameTheirOffset) {
   std::int64_t t = 0;
   PlantOutputMsg m;
   EXPECT_TRUE(a.Next(t, m));
-  EXPECT_EQ(ErrorOf([&] { a.Next(t, m); }),
-            f.string() + ": byte " + std::to_string(second) +
-                ": record length 3 is outside [8, 16777216]");
+  EXPECT_EQ(ErrorOf([&] { a.Next(t, m); }), f.string() + ": byte " + std::to_string(second) +
+                                                ": record length 3 is outside [8, 16777216]");
 
   // One byte more in the length, one byte less in the next record: the payload no longer
   // decodes as a plant output.
@@ -171,9 +172,8 @@ TEST(RecordFile, CorruptRecordsNameTheirOffset) {
   Put(f, bad_payload);
   RecordReader b(f);
   EXPECT_TRUE(b.Next(t, m));
-  EXPECT_EQ(ErrorOf([&] { b.Next(t, m); }),
-            f.string() + ": byte " + std::to_string(second) +
-                ": the payload does not decode as PlantOutputMsg");
+  EXPECT_EQ(ErrorOf([&] { b.Next(t, m); }), f.string() + ": byte " + std::to_string(second) +
+                                                ": the payload does not decode as PlantOutputMsg");
 }
 
 TEST(RecordFile, AnUncreatableFileIsAnErrorNamingIt) {
@@ -185,8 +185,9 @@ TEST(RecordFile, AnUncreatableFileIsAnErrorNamingIt) {
 TEST(RecordFile, AWriteErrorIsReported) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   // The header is written at once: a full disk shows before the first record.
-  EXPECT_EQ(ErrorOf([&] { RecordWriter x("/dev/full", TopicOf<StatusMsg>::kInfo); }).rfind(
-                "/dev/full: write failed at byte 0: No space left on device", 0),
+  EXPECT_EQ(ErrorOf([&] {
+              RecordWriter x("/dev/full", TopicOf<StatusMsg>::kInfo);
+            }).rfind("/dev/full: write failed at byte 0: No space left on device", 0),
             0u);
 }
 

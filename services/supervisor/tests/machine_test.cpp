@@ -443,15 +443,19 @@ TEST(SupervisorMachine, SafeRecoversOnlyWhileThePlantStreamIsOk) {
       IsTransition(m.Tick(Healthy(), t1 + 1010 * kMs), Mode::kSafe, Mode::kActive, "recovered"));
 }
 
-TEST(SupervisorMachine, SilentRunningPlantWhileSafeLatches) {
+TEST(SupervisorMachine, SilentRunningPlantWhileSafeHoldsSafeUntilItStreamsAgain) {
   const std::int64_t t1 = kT0 + 50 * kMs;
   SupervisorMachine m = SafeAt(t1);
   Health h = Healthy();
   h.plant_stream_ok = false;
-  EXPECT_EQ(m.Tick(h, t1 + 300 * kMs), std::nullopt);
-  EXPECT_TRUE(m.latched());
-  EXPECT_EQ(TickOver(m, Healthy(), t1 + 310 * kMs, t1 + 5000 * kMs), std::nullopt);
+  EXPECT_EQ(TickOver(m, h, t1 + 10 * kMs, t1 + 1000 * kMs), std::nullopt);
+  EXPECT_FALSE(m.latched());
   EXPECT_EQ(m.mode(), Mode::kSafe);
+  EXPECT_EQ(TickOver(m, Healthy(), t1 + 1010 * kMs, t1 + 1190 * kMs), std::nullopt)
+      << "not before the readmission interval";
+  const auto d = TickOver(m, Healthy(), t1 + 1200 * kMs, t1 + 1300 * kMs);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->to, Mode::kActive);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -17,7 +17,7 @@ template <typename M, typename T>
 concept Is = std::same_as<std::remove_const_t<M>, T>;
 
 template <typename M, typename V>
-  requires Is<M, transport::PlantOutputMsg>
+requires Is<M, transport::PlantOutputMsg>
 void Fields(M& m, V&& v) {
   v("k", m.k);
   v("t_publish_ns", m.t_publish_ns);
@@ -30,7 +30,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::MeasurementMsg>
+requires Is<M, transport::MeasurementMsg>
 void Fields(M& m, V&& v) {
   v("k", m.k);
   v("t_plant_ns", m.t_plant_ns);
@@ -43,7 +43,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::CommandMsg>
+requires Is<M, transport::CommandMsg>
 void Fields(M& m, V&& v) {
   v("k", m.k);
   v("t_plant_ns", m.t_plant_ns);
@@ -55,7 +55,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::HeartbeatMsg>
+requires Is<M, transport::HeartbeatMsg>
 void Fields(M& m, V&& v) {
   v("service", m.service);
   v("pid", m.pid);
@@ -81,7 +81,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::ServiceHealthMsg>
+requires Is<M, transport::ServiceHealthMsg>
 void Fields(M& m, V&& v) {
   v("service", m.service);
   v("pid", m.pid);
@@ -94,7 +94,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::StatusMsg>
+requires Is<M, transport::StatusMsg>
 void Fields(M& m, V&& v) {
   v("t_ns", m.t_ns);
   v("seq", m.seq);
@@ -116,7 +116,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::DirectiveMsg>
+requires Is<M, transport::DirectiveMsg>
 void Fields(M& m, V&& v) {
   v("seq", m.seq);
   v("t_ns", m.t_ns);
@@ -127,7 +127,7 @@ void Fields(M& m, V&& v) {
 }
 
 template <typename M, typename V>
-  requires Is<M, transport::EventMsg>
+requires Is<M, transport::EventMsg>
 void Fields(M& m, V&& v) {
   v("source", m.source);
   v("seq", m.seq);

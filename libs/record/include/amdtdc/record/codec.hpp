@@ -2,6 +2,8 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "amdtdc/transport/messages.hpp"
@@ -58,6 +60,23 @@ inline constexpr TopicInfo kRecordedTopics[] = {
     TopicOf<transport::HeartbeatMsg>::kInfo,   TopicOf<transport::EventMsg>::kInfo,
     TopicOf<transport::DirectiveMsg>::kInfo,
 };
+
+/// Calls `f(std::type_identity<Msg>{})` for the recorded message type called `type` (a file
+/// header's `type=`, e.g. "CommandMsg"). Returns false, calling nothing, for another name.
+template <typename F>
+bool WithRecordedType(std::string_view type, F&& f) {
+  using namespace transport;
+  auto is = [&](auto id) {
+    using Msg = typename decltype(id)::type;
+    if (type != TopicOf<Msg>::kInfo.type) return false;
+    f(id);
+    return true;
+  };
+  return is(std::type_identity<PlantOutputMsg>{}) || is(std::type_identity<MeasurementMsg>{}) ||
+         is(std::type_identity<CommandMsg>{}) || is(std::type_identity<StatusMsg>{}) ||
+         is(std::type_identity<HeartbeatMsg>{}) || is(std::type_identity<EventMsg>{}) ||
+         is(std::type_identity<DirectiveMsg>{});
+}
 
 /// Appends the encoding of a message to `out` (docs/recording.md): its fields in declaration
 /// order of messages.hpp, little-endian; integers and doubles at their fixed size, bool and
