@@ -204,6 +204,54 @@ TEST(FitBuilding, ReproducesThePresetStiffnesses) {
   }
 }
 
+TEST(Launch, BadFaultSpecIsRefusedBeforeAnythingStarts) {
+  const fs::path dir = TempDir("badfault");
+  const Result r = Amdtdc("launch --mode realtime --duration 5 --config " + kPreset.string() +
+                          " --set actuator.force_limit_n=150000 --fault command:drop=10@2+1 --out " +
+                          dir.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--fault 'command:drop=10@2+1': the drop value needs a % sign"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "logs")) << "nothing may have started";
+}
+
+TEST(Launch, FaultsNeedRealtimeAndAForceLimit) {
+  const fs::path dir = TempDir("faultmode");
+  const Result lockstep = Amdtdc("launch --mode lockstep --duration 5 --config " +
+                                 kPreset.string() + " --fault controller:kill@2 --out " +
+                                 dir.string());
+  EXPECT_EQ(lockstep.exit_code, 2);
+  EXPECT_NE(lockstep.output.find("--fault needs --mode realtime"), std::string::npos)
+      << lockstep.output;
+  const Result no_limit = Amdtdc("launch --mode realtime --duration 5 --config " +
+                                 kPreset.string() + " --fault controller:kill@2 --out " +
+                                 dir.string());
+  EXPECT_EQ(no_limit.exit_code, 2);
+  EXPECT_NE(no_limit.output.find("actuator.force_limit_n is .inf"), std::string::npos)
+      << no_limit.output;
+  const Result late = Amdtdc("launch --mode realtime --duration 5 --config " + kPreset.string() +
+                             " --set actuator.force_limit_n=1e5 --fault wind:kill@7 --out " +
+                             dir.string());
+  EXPECT_EQ(late.exit_code, 2);
+  EXPECT_NE(late.output.find("not before the end of the run"), std::string::npos) << late.output;
+}
+
+TEST(Ctl, WithoutASupervisorSaysSoAndExits3) {
+  const Result r = Amdtdc("ctl status --domain 231 --timeout 0.5");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("no supervisor status on domain 231"), std::string::npos) << r.output;
+}
+
+TEST(FaultCampaign, UnknownRowIsRefused) {
+  const Result r = Amdtdc("fault-campaign --config " + kPreset.string() +
+                          " --only controller-explode --out " + TempDir("badrow").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--only controller-explode: no such row; rows: controller-kill"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(Cli, UnknownOptionExitsNonZero) {
   const Result r = Amdtdc("simulate --config x.yaml --out o --bogus");
   EXPECT_NE(r.exit_code, 0);

@@ -161,17 +161,18 @@ void WaitForReaders(const std::vector<std::unique_ptr<Source>>& sources, int dom
     return std::any_of(sources.begin(), sources.end(),
                        [](const auto& s) { return s->MatchedReaders() > 0; });
   };
-  if (matched()) return;
-  std::fprintf(stderr, "replay: waiting up to %.0f s for a reader on domain %d ...\n",
-               kWaitForReadersS, domain);
-  const auto give_up =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(kWaitForReadersS);
-  while (!matched() && std::chrono::steady_clock::now() < give_up && g_signal.load() == 0) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
   if (!matched()) {
-    std::fprintf(stderr, "replay: no reader after %.0f s; replaying anyway\n", kWaitForReadersS);
-    return;
+    std::fprintf(stderr, "replay: waiting up to %.0f s for a reader on domain %d ...\n",
+                 kWaitForReadersS, domain);
+    const auto give_up =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(kWaitForReadersS);
+    while (!matched() && std::chrono::steady_clock::now() < give_up && g_signal.load() == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!matched()) {
+      std::fprintf(stderr, "replay: no reader after %.0f s; replaying anyway\n", kWaitForReadersS);
+      return;
+    }
   }
   std::this_thread::sleep_for(kSettle);
 }

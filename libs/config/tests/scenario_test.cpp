@@ -104,6 +104,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"UnknownSection", kB + "simulation:\n  dt_s: 1\n", {},
                 "FILE:5: unknown section 'simulation': expected building, wind, controller, "
                 "actuator, safety or sim"},
+        BadCase{"SafetyFractionOutOfRange", kB + "safety:\n  degraded_force_fraction: 1.5\n", {},
+                "FILE:6: safety.degraded_force_fraction = 1.5: must be in (0, 1]"},
+        BadCase{"SafetyTimeNotPositive", kB + "safety:\n  command_timeout_s: 0\n", {},
+                "FILE:6: safety.command_timeout_s = 0: must be a finite number > 0"},
+        BadCase{"SafetyStuckTooFew", kB + "safety:\n  stuck_samples: 1\n", {},
+                "FILE:6: safety.stuck_samples = 1: expected a whole number >= 2 (samples)"},
         BadCase{"WrongType", kB + "sim:\n  dt_s: fast\n", {},
                 "FILE:6: sim.dt_s = 'fast': expected a number (s)"},
         BadCase{"ListExpected", kB + "sim:\n  dt_s: [1, 2]\n", {},

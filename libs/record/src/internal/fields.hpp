@@ -2,7 +2,7 @@
 // place that defines the record layout (codec.cpp) and the CSV columns (csv_export.cpp), so the
 // two cannot disagree. `v(name, field)` is called for every field; M is the message type,
 // const or not. A field added to messages.hpp must be added here and to docs/recording.md
-// (record_codec_test checks the struct sizes as a tripwire).
+// (RecordCodec.FieldListsMatchTheMessageStructs checks the struct sizes as a tripwire).
 #pragma once
 
 #include <concepts>
