@@ -290,6 +290,7 @@ int Launch(const LaunchOptions& o) {
   stop.kind = transport::DirectiveKind::kStop;
   directives->Write(stop);
   if (!group.WaitAll(5000)) group.StopAll(3000);
+  heard.Take(*heartbeats);  // every service's last heartbeat, sent as it stopped
   for (const auto& c : group.children()) {
     if (!c.expected_exit && (c.exit_code != 0 || c.signal != 0)) fail(Died(c));
   }
@@ -370,6 +371,8 @@ int Launch(const LaunchOptions& o) {
                     static_cast<long long>(heard.last[ch.name].loop_allocations));
           j.Integer("deadline_missed", static_cast<long long>(heard.last[ch.name].deadline_missed));
           j.Integer("rejected", static_cast<long long>(heard.last[ch.name].rejected));
+          j.Integer("samples_in", static_cast<long long>(heard.last[ch.name].samples_in));
+          j.Integer("samples_out", static_cast<long long>(heard.last[ch.name].samples_out));
           j.EndObject();
         }
         j.EndArray();
