@@ -135,11 +135,17 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       continue;
     }
     const double t0 = i.injected_at_s - 0.5 * dt_s_;
+    // What happens once the loop has finished (the silence of stopping services) is no
+    // detection of anything.
+    double t_end = 1e300;
+    for (const transport::EventMsg& e : events_) {
+      if (e.source == "plant" && e.code == "loop_finished") t_end = e.t_s;
+    }
     // Detection and recovery from the events.
     int worst = 0;
     std::int64_t detected_ns = 0;
     for (const transport::EventMsg& e : events_) {
-      if (e.source == "launcher" || e.t_s < t0) continue;
+      if (e.source == "launcher" || e.t_s < t0 || e.t_s > t_end) continue;
       const bool signal = e.kind == transport::EventKind::kAlarm ||
                           e.kind == transport::EventKind::kTransition ||
                           (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover");
@@ -152,6 +158,11 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       if (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover" &&
           o.takeover_at_s < 0) {
         o.takeover_at_s = e.t_s;
+      }
+      // A restarted supervisor has recovered once it has taken up the actuator's mode.
+      if (e.kind == transport::EventKind::kInfo && e.code == "supervisor_recovered" &&
+          o.recovered_at_s < 0) {
+        o.recovered_at_s = e.t_s;
       }
       if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition &&
           e.code != "loop_finished") {

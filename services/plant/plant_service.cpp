@@ -121,8 +121,11 @@ safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint6
 
 void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out,
                          const double* wind, bool on_time) {
-  // The first samples' misses are the start-up transient (first wake-ups, page faults).
-  if (!on_time && k >= kMissSpan * 2 && guard_->mode() != safety::Mode::kSafe) {
+  // The first samples' misses are the start-up transient (first wake-ups, page faults). A
+  // stream that has stopped altogether is the command timeout's business, not this alarm's.
+  const bool stream_alive =
+      guard_->last_valid_ns() >= 0 && now_ns - guard_->last_valid_ns() < 2 * period_ns_;
+  if (!on_time && stream_alive && k >= kMissSpan * 2 && guard_->mode() != safety::Mode::kSafe) {
     missed_k_[missed_count_ % kMissWindow] = k;
     ++missed_count_;
     const std::uint64_t oldest = missed_k_[missed_count_ % kMissWindow];

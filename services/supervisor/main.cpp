@@ -103,6 +103,11 @@ class Supervisor {
                                              latched, rt::MonotonicNs());
     spdlog::warn("the loop is already running: taking up the actuator's mode {}{}",
                  safety::ModeName(m), latched ? " (latched)" : "");
+    // Tell the record (launcher, recorder) once one of them has matched this new writer, as
+    // well as this supervisor's own event reader (up to 0.5 s).
+    for (int i = 0; i < 50 && events_.MatchedReaders() < 2; ++i) {
+      rt::SleepUntilNs(rt::MonotonicNs() + 10'000'000);
+    }
     events_.Send({"", 0, 0, last_k_, EstimatedTime(rt::MonotonicNs()),
                   transport::EventKind::kInfo, "supervisor_recovered", 0,
                   static_cast<std::uint8_t>(m), 0.0,

@@ -152,6 +152,8 @@ class EventPublisher {
   void Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
                   const std::string& code, const std::string& detail);
   void Send(transport::EventMsg e);
+  /// Readers of the event topic matched so far (events are VOLATILE: unmatched, they are lost).
+  int MatchedReaders() const { return writer_->MatchedReaders(); }
 
  private:
   std::unique_ptr<transport::Writer<transport::EventMsg>> writer_;
