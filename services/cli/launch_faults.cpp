@@ -166,8 +166,10 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       }
       if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition &&
           e.code != "loop_finished") {
+        // The mode the fault led to: the supervisor's first transition after it (later ones
+        // may be the host's own stalls).
         const std::string to = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
-        if (Severity(to) > worst) {
+        if (o.mode_reached.empty()) {
           worst = Severity(to);
           o.mode_reached = to;
         }
