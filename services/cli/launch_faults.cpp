@@ -182,7 +182,9 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
     if (o.takeover_at_s >= 0 && (o.recovered_at_s < 0 || o.takeover_at_s < o.recovered_at_s)) {
       o.recovered_at_s = o.takeover_at_s;
     }
-    // The plant's record from the injection on.
+    // The plant's record from the injection on. The response is compared with the
+    // uncontrolled twin's while the fault acts: until control resumes (or the end).
+    const double t_resumed = o.recovered_at_s >= 0 ? o.recovered_at_s : 1e300;
     double prev = std::nan("");
     double last_valid = -1;
     for (std::size_t r = 0; r < rec.rows(); ++r) {
@@ -198,8 +200,11 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       }
       prev = f;
       o.peak_force_after_n = std::max(o.peak_force_after_n, std::abs(f));
-      o.peak_accel_after_mps2 = std::max(o.peak_accel_after_mps2, std::abs(rec.at(r, kColAccel)));
-      if (r < uncontrolled_accel.size()) {
+      if (t <= t_resumed) {
+        o.peak_accel_after_mps2 =
+            std::max(o.peak_accel_after_mps2, std::abs(rec.at(r, kColAccel)));
+      }
+      if (r < uncontrolled_accel.size() && t <= t_resumed) {
         o.uncontrolled_peak_after_mps2 =
             std::max(o.uncontrolled_peak_after_mps2, std::abs(uncontrolled_accel[r]));
       }

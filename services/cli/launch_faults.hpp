@@ -27,8 +27,8 @@ struct FaultOutcome {
   double supervisor_safe_at_s = -1;
   double takeover_at_s = -1;      ///< standby_takeover event
   double peak_force_after_n = 0;
-  double peak_accel_after_mps2 = 0;
-  double uncontrolled_peak_after_mps2 = 0;
+  double peak_accel_after_mps2 = 0;        ///< top floor, from the injection until control resumes
+  double uncontrolled_peak_after_mps2 = 0;  ///< the uncontrolled twin over the same time
   long long non_finite_forces = 0;
 };
 

@@ -376,6 +376,7 @@ void PlantService::RunRealtime() {
   std::int64_t t0 = rt::MonotonicNs() + 2'000'000;
   // The watchdog starts with the clock (not while the wind was buffered).
   guard_ = std::make_unique<safety::ActuatorGuard>(guard_params_, guard_->mode(), t0);
+  guard_clock_ = t0;
   for (std::uint64_t k = 0; k < steps_ && !service::StopRequested() && !stop_directed_; ++k) {
     std::int64_t tick = t0 + static_cast<std::int64_t>(k) * period_ns_;
     rt::SleepUntilNs(tick);
@@ -388,10 +389,10 @@ void PlantService::RunRealtime() {
       counters_.overruns.fetch_add(1, std::memory_order_relaxed);
     }
     const std::int64_t next_tick = tick + period_ns_;
-    TakeDirectives(k, tick);
+    TakeDirectives(k, GuardTime(tick));
     period_valid_ = 0;
     period_source_ = -1;
-    force = guard_->Force(tick);
+    force = guard_->Force(GuardTime(tick));
     WaitForWind(k, false);
     const sim::PlantOutput out = plant_.Output(state_);
     // A sample still unanswered 1024 periods later is lost.
@@ -407,10 +408,14 @@ void PlantService::RunRealtime() {
     int pos = 0;
     double latency_us = -1.0;
     transport::CommandMsg on_time;
-    for (std::int64_t now = rt::MonotonicNs(); now < next_tick; now = rt::MonotonicNs()) {
-      if (!commands_->Wait(std::chrono::nanoseconds(next_tick - now))) continue;
+    // Until the period ends, and one more look after it: a command that arrived while this
+    // process was stalled by the host counts before the watchdog judges the silence.
+    for (bool last = false; !last;) {
+      const std::int64_t now = rt::MonotonicNs();
+      last = now >= next_tick;
+      if (!commands_->Wait(std::chrono::nanoseconds(last ? 0 : next_tick - now))) continue;
       while (commands_->Take(cmd)) {
-        const std::int64_t t_rx = rt::MonotonicNs();
+        const std::int64_t t_rx = GuardTime(rt::MonotonicNs());
         counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
         command_deadline_.OnSample(t_rx);
         const safety::Verdict v = Judge(cmd, k, t_rx);
@@ -437,7 +442,7 @@ void PlantService::RunRealtime() {
       }
     }
     plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(kSubsteps - pos)], force, wind);
-    Watch(k, next_tick, out, wind, latency_us >= 0);
+    Watch(k, GuardTime(rt::MonotonicNs()), out, wind, latency_us >= 0);
     const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
     Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1],
            k % static_cast<std::uint64_t>(every) == 0, latency_us >= 0 ? &on_time : nullptr);

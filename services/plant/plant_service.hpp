@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <vector>
@@ -54,6 +55,9 @@ class PlantService {
   void Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out, const double* wind,
              bool on_time);
   void NoteMode(std::uint64_t k, const std::string& code, const std::string& detail);
+  /// The guard's clock never goes back (a command taken after its period is later than the
+  /// next period's scheduled start).
+  std::int64_t GuardTime(std::int64_t t) { return guard_clock_ = std::max(guard_clock_, t); }
 
   const service::ServiceOptions& options_;
   const sim::SimSetup& setup_;
@@ -74,6 +78,7 @@ class PlantService {
   service::EventPublisher events_;
   safety::Mode reported_mode_ = safety::Mode::kStandby;
   bool stop_directed_ = false;
+  std::int64_t guard_clock_ = 0;
   // Uncontrolled twin under the same wind: the envelope the divergence detector compares with.
   sim::PlantState twin_;
   double twin_envelope_mps2_ = 0.0;
