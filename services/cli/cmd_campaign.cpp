@@ -88,7 +88,7 @@ std::vector<std::string> Check(const Row& row, const LaunchReport& r) {
          "actuator not SAFE within 10 ms of the last valid command");
     need(f.supervisor_safe_at_s >= 0 && f.supervisor_safe_at_s - f.last_valid_command_s <= 0.020 + 1e-9,
          "supervisor not SAFE within 20 ms of the last valid command");
-    need(f.peak_accel_after_mps2 <= 1.05 * f.uncontrolled_peak_after_mps2,
+    need(f.peak_accel_after_mps2 <= 1.05 * f.uncontrolled_envelope_mps2,
          "response after the fault worse than 1.05 × the uncontrolled twin's");
     if (name == "controller-stop") need(f.recovered_at_s >= 0, "control did not resume after SIGCONT");
   } else if (name == "controller-restart") {

@@ -189,6 +189,11 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
     double last_valid = -1;
     for (std::size_t r = 0; r < rec.rows(); ++r) {
       const double t = rec.at(r, kColT), f = rec.at(r, kColForce);
+      // The uncontrolled envelope: the twin's peak from the start until control resumes.
+      if (r < uncontrolled_accel.size() && t <= t_resumed) {
+        o.uncontrolled_envelope_mps2 =
+            std::max(o.uncontrolled_envelope_mps2, std::abs(uncontrolled_accel[r]));
+      }
       if (!std::isfinite(f)) ++o.non_finite_forces;
       if (t < t0) {
         prev = f;
@@ -203,10 +208,6 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       if (t <= t_resumed) {
         o.peak_accel_after_mps2 =
             std::max(o.peak_accel_after_mps2, std::abs(rec.at(r, kColAccel)));
-      }
-      if (r < uncontrolled_accel.size() && t <= t_resumed) {
-        o.uncontrolled_peak_after_mps2 =
-            std::max(o.uncontrolled_peak_after_mps2, std::abs(uncontrolled_accel[r]));
       }
       if (o.actuator_safe_at_s < 0) {
         if (static_cast<int>(rec.at(r, kColMode)) == 3) {
@@ -270,7 +271,7 @@ void FaultRun::WriteFaults(JsonWriter& j) const {
     j.Number("takeover_at_s", o.takeover_at_s);
     j.Number("peak_force_after_n", o.peak_force_after_n);
     j.Number("peak_accel_after_mps2", o.peak_accel_after_mps2);
-    j.Number("uncontrolled_peak_after_mps2", o.uncontrolled_peak_after_mps2);
+    j.Number("uncontrolled_envelope_mps2", o.uncontrolled_envelope_mps2);
     j.Integer("non_finite_forces", o.non_finite_forces);
     j.EndObject();
   }

@@ -28,7 +28,7 @@ struct FaultOutcome {
   double takeover_at_s = -1;      ///< standby_takeover event
   double peak_force_after_n = 0;
   double peak_accel_after_mps2 = 0;        ///< top floor, from the injection until control resumes
-  double uncontrolled_peak_after_mps2 = 0;  ///< the uncontrolled twin over the same time
+  double uncontrolled_envelope_mps2 = 0;  ///< the uncontrolled twin's envelope: its peak from the start until then
   long long non_finite_forces = 0;
 };
 

@@ -77,8 +77,9 @@ class Supervisor {
  private:
   /// A supervisor that starts while the loop runs (a restart) takes the actuator's mode.
   void Recover() {
-    // Long enough for discovery: the plant's heartbeat (TRANSIENT_LOCAL) and its outputs.
-    const std::int64_t until = started_ns_ + 1'000'000'000;
+    // Long enough for discovery of a loaded host: the plant's heartbeat (TRANSIENT_LOCAL) and
+    // its outputs (up to 3 s).
+    const std::int64_t until = started_ns_ + 3'000'000'000;
     while (rt::MonotonicNs() < until && !service::StopRequested()) {
       heartbeats_->Wait(std::chrono::milliseconds(20));
       const std::int64_t now = rt::MonotonicNs();
