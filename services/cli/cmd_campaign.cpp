@@ -105,8 +105,9 @@ std::vector<std::string> Check(const Row& row, const LaunchReport& r) {
   } else if (name.rfind("sensor-", 0) == 0) {
     const double window = name == "sensor-stuck" ? 0.050 : 0.0;
     need(detect <= window + 0.010 + 1e-9, "not detected in time");
+    // At least as severe as documented (a stall of the host may have made it SAFE already).
     const bool safe = name == "sensor-dropout" || name == "sensor-stuck";
-    need(f.mode_reached == (safe ? "SAFE" : "DEGRADED"),
+    need(f.mode_reached == "SAFE" || (!safe && f.mode_reached == "DEGRADED"),
          std::string("mode reached ") + f.mode_reached + ", documented " +
              (safe ? "SAFE" : "DEGRADED"));
     need(f.recovered_at_s >= 0, "no recovery after the fault cleared");

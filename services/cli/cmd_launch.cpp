@@ -245,6 +245,16 @@ int Launch(const LaunchOptions& o) {
   start.kind = transport::DirectiveKind::kStart;
   start.target = "*";
   directives->Write(start);
+  if (o.arm) {
+    // The actuator starts armed; the supervisor is told too, so that it re-arms an actuator
+    // that tripped before the supervisor saw it ACTIVE.
+    transport::DirectiveMsg arm = start;
+    arm.seq = 2;
+    arm.kind = transport::DirectiveKind::kArm;
+    arm.target = "supervisor";
+    arm.reason = "amdtdc launch arms at start";
+    directives->Write(arm);
+  }
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto t_run = std::chrono::steady_clock::now();
   auto last_print = t_run;
@@ -286,7 +296,7 @@ int Launch(const LaunchOptions& o) {
   fault_run.Finish(group);
 
   transport::DirectiveMsg stop = start;
-  stop.seq = 2;
+  stop.seq = 3;
   stop.kind = transport::DirectiveKind::kStop;
   directives->Write(stop);
   if (!group.WaitAll(5000)) group.StopAll(3000);

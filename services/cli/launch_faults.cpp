@@ -141,6 +141,16 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
     for (const transport::EventMsg& e : events_) {
       if (e.source == "plant" && e.code == "loop_finished") t_end = e.t_s;
     }
+    // The supervisor's mode when the fault came (a stall of the host may have made it SAFE
+    // or DEGRADED already).
+    std::string mode_at = "STANDBY";
+    for (const transport::EventMsg& e : events_) {
+      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition && e.t_s < t0) {
+        mode_at = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
+      }
+    }
+    o.mode_at_injection = mode_at;
+    if (mode_at == "SAFE") o.supervisor_safe_at_s = i.injected_at_s;
     // Detection and recovery from the events.
     int worst = 0;
     std::int64_t detected_ns = 0;
@@ -170,14 +180,15 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
         // may be the host's own stalls).
         const std::string to = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
         if (o.mode_reached.empty()) {
-          worst = Severity(to);
-          o.mode_reached = to;
+          // Already in a mode at least as severe: the fault kept it there.
+          o.mode_reached = Severity(mode_at) >= 2 && Severity(to) < Severity(mode_at) ? mode_at : to;
+          worst = Severity(o.mode_reached);
         }
         if (to == "SAFE" && o.supervisor_safe_at_s < 0) o.supervisor_safe_at_s = e.t_s;
         if (to == "ACTIVE" && worst >= 2 && o.recovered_at_s < 0) o.recovered_at_s = e.t_s;
       }
     }
-    if (o.mode_reached.empty()) o.mode_reached = "ACTIVE";
+    if (o.mode_reached.empty()) o.mode_reached = mode_at == "STANDBY" ? "ACTIVE" : mode_at;
     // With a hot standby, control recovers when the standby takes over.
     if (o.takeover_at_s >= 0 && (o.recovered_at_s < 0 || o.takeover_at_s < o.recovered_at_s)) {
       o.recovered_at_s = o.takeover_at_s;
@@ -265,6 +276,7 @@ void FaultRun::WriteFaults(JsonWriter& j) const {
     j.Number("detected_at_s", o.detected_at_s).String("detected_by", o.detected_by);
     j.Number("recovered_at_s", o.recovered_at_s).Number("max_force_step_n", o.max_force_step_n);
     j.String("mode_reached", o.mode_reached);
+    j.String("mode_at_injection", o.mode_at_injection);
     j.Number("actuator_safe_at_s", o.actuator_safe_at_s);
     j.Number("last_valid_command_s", o.last_valid_command_s);
     j.Number("supervisor_safe_at_s", o.supervisor_safe_at_s);

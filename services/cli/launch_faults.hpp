@@ -21,6 +21,7 @@ struct FaultOutcome {
   std::string detected_by;        ///< "source:code" of the first alarm or transition after it
   double recovered_at_s = -1;     ///< supervisor back to ACTIVE (or the standby took over)
   double max_force_step_n = 0;    ///< largest |Δforce| between periods from the injection on
+  std::string mode_at_injection;  ///< the supervisor's mode when the fault came
   std::string mode_reached;       ///< the supervisor's first new mode after the injection
   double actuator_safe_at_s = -1; ///< first period the actuator was SAFE after it
   double last_valid_command_s = -1;  ///< last period with a valid command before that

@@ -121,8 +121,13 @@ class ControllerService {
     cmd.t_plant_ns = m.t_plant_ns;
     cmd.t_sensor_ns = m.t_publish_ns;
     cmd.source = source_;
+    // Lockstep runs on sample time: the monitor judges gaps by sample number there.
+    const std::int64_t judged_at =
+        o_.pacing == service::Pacing::kLockstep
+            ? static_cast<std::int64_t>(m.k) * std::llround(dt_s_ * 1e9)
+            : now;
     const safety::SampleVerdict v = monitor_.Check(
-        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, now);
+        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, judged_at);
     if (!v.usable) {
       counters_.rejected.fetch_add(1, std::memory_order_relaxed);
       cmd.force_n = state_.last_command_n;

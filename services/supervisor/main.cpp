@@ -150,7 +150,7 @@ class Supervisor {
     while (directives_->Take(d)) {
       if (d.target != "*" && d.target != o_.name) continue;
       if (d.kind == transport::DirectiveKind::kStop) return true;
-      if (d.t_ns < started_ns_ && d.kind != transport::DirectiveKind::kArm) continue;
+      if (d.t_ns < started_ns_) continue;
       const char* request = d.kind == transport::DirectiveKind::kArm      ? "arm"
                             : d.kind == transport::DirectiveKind::kSafe   ? "safe"
                             : d.kind == transport::DirectiveKind::kResume ? "resume"
