@@ -268,7 +268,10 @@ int Launch(const LaunchOptions& o) {
     heard.Take(*heartbeats);
     while (statuses->Take(status)) {
     }
-    while (outputs && outputs->Take(output)) t_loop_s = static_cast<double>(output.k) * setup.dt_s;
+    while (outputs && outputs->Take(output)) {
+      t_loop_s = static_cast<double>(output.k) * setup.dt_s;
+      fault_run.NoteActuator(t_loop_s, output.actuator_mode);
+    }
     fault_run.TakeEvents(*events_in);
     fault_run.Poll(t_loop_s, group, *events_out);
     if (fault_run.PlantGone(group)) break;

@@ -68,11 +68,22 @@ void FaultRun::TakeEvents(transport::Reader<transport::EventMsg>& r) {
   while (r.Take(e)) events_.push_back(e);
 }
 
+void FaultRun::NoteActuator(double t_s, std::uint8_t mode) {
+  if (mode != static_cast<std::uint8_t>(safety::Mode::kActive)) {
+    active_since_s_ = -1;
+  } else if (active_since_s_ < 0) {
+    active_since_s_ = t_s;
+  }
+}
+
 void FaultRun::Poll(double t_s, ProcessGroup& group,
                     transport::Writer<transport::EventMsg>& events) {
+  const bool healthy = active_since_s_ >= 0 && t_s - active_since_s_ >= 0.3;
   for (Injection& i : injections_) {
     const fault::FaultSpec& f = i.spec;
-    if (!i.done && t_s >= f.at_s) {
+    const bool due = f.process() ? t_s >= f.at_s && (healthy || t_s >= f.at_s + 3.0)
+                                 : t_s >= f.at_s;
+    if (!i.done && due) {
       i.done = true;
       if (f.process()) {
         const std::string name = ProcessName(f.target);
@@ -102,7 +113,8 @@ void FaultRun::Poll(double t_s, ProcessGroup& group,
       e.detail = "fault injected";
       events.Write(e);
     }
-    if (f.kind == Kind::kStop && i.done && !i.continued && t_s >= f.at_s + f.duration_s) {
+    if (f.kind == Kind::kStop && i.done && !i.continued &&
+        t_s >= i.injected_at_s + f.duration_s) {
       i.continued = true;
       group.Signal(ProcessName(f.target), SIGCONT);
     }

@@ -43,8 +43,11 @@ class FaultRun {
   /// Sets AMDTDC_FAULTS for the child processes (only when there are message faults).
   void ExportToChildren() const;
   void TakeEvents(transport::Reader<transport::EventMsg>& r);
-  /// Injects the process faults that are due at loop time t_s; announces every fault as an
-  /// event when its time comes.
+  /// The actuator's mode at loop time t_s (from the plant's outputs).
+  void NoteActuator(double t_s, std::uint8_t mode);
+  /// Injects the process faults that are due at loop time t_s, into a healthy system: at T,
+  /// or as soon after as the actuator has been ACTIVE for 0.3 s (at most 3 s later); the time
+  /// it happened is the fault's injected_at_s. Announces every fault as an event.
   void Poll(double t_s, ProcessGroup& group, transport::Writer<transport::EventMsg>& events);
   /// True once the plant was killed by a fault and the others had a second to react.
   bool PlantGone(const ProcessGroup& group);
@@ -79,6 +82,7 @@ class FaultRun {
   double dt_s_;
   std::vector<transport::EventMsg> events_;
   bool plant_killed_ = false;
+  double active_since_s_ = -1;  ///< the actuator ACTIVE without a break since, −1: not now
   std::chrono::steady_clock::time_point plant_killed_wall_;
   std::uint64_t event_seq_ = 0;
   std::vector<FaultOutcome> outcomes_;
