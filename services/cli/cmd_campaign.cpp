@@ -25,7 +25,7 @@ struct Row {
 
 const Row kRows[] = {
     {"controller-kill", "controller:kill@T", false,
-     "actuator ramps to zero ≤ 10 ms after the last valid command; SAFE ≤ 20 ms; response ≤ 1.05 × uncontrolled"},
+     "actuator ramps to zero ≤ 10 ms after the last valid command; SAFE ≤ 20 ms; displacement ≤ 1.05 × uncontrolled"},
     {"controller-stop", "controller:stop@T+0.5", false,
      "as controller-kill; control resumes after SIGCONT"},
     {"controller-restart", "controller:restart@T", false,
@@ -88,8 +88,10 @@ std::vector<std::string> Check(const Row& row, const LaunchReport& r) {
          "actuator not SAFE within 10 ms of the last valid command");
     need(f.supervisor_safe_at_s >= 0 && f.supervisor_safe_at_s - f.last_valid_command_s <= 0.020 + 1e-9,
          "supervisor not SAFE within 20 ms of the last valid command");
-    need(f.peak_accel_after_mps2 <= 1.05 * f.uncontrolled_envelope_mps2,
-         "response after the fault worse than 1.05 × the uncontrolled twin's");
+    // The structural response (displacement). The acceleration is reported, not bounded:
+    // releasing the force jolts the top floor by up to force / floor mass (docs/safety.md).
+    need(f.peak_disp_after_m <= 1.05 * f.uncontrolled_disp_envelope_m,
+         "displacement after the fault beyond 1.05 × the uncontrolled twin's envelope");
     if (name == "controller-stop") need(f.recovered_at_s >= 0, "control did not resume after SIGCONT");
   } else if (name == "controller-restart") {
     need(f.mode_reached == "SAFE", "not SAFE while the controller was down");

@@ -401,6 +401,7 @@ int Launch(const LaunchOptions& o) {
         j.Number("steps_per_s", static_cast<double>(rec.rows()) / run_wall_s);
         j.EndObject();
         fault_run.WriteJson(j, rec, recording.uncontrolled.top_accel_full_mps2,
+                            recording.uncontrolled.top_disp_m, recording.every,
                             setup.actuator.force_limit_n);
       });
 

@@ -18,7 +18,8 @@ using fault::Kind;
 using fault::Target;
 
 // plant.csv columns (services/plant/record.cpp).
-constexpr std::size_t kColT = 1, kColAccel = 2, kColForce = 6, kColMode = 11, kColValid = 12;
+constexpr std::size_t kColT = 1, kColAccel = 2, kColDisp = 3, kColForce = 6, kColMode = 11,
+                      kColValid = 12;
 
 std::string ProcessName(Target t) {
   switch (t) {
@@ -136,7 +137,8 @@ void FaultRun::Finish(ProcessGroup& group) {
   }
 }
 
-void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel) {
+void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel,
+                        const std::vector<double>& uncontrolled_disp, int every) {
   outcomes_.clear();
   for (const Injection& i : injections_) {
     FaultOutcome o;
@@ -217,6 +219,11 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
         o.uncontrolled_envelope_mps2 =
             std::max(o.uncontrolled_envelope_mps2, std::abs(uncontrolled_accel[r]));
       }
+      const std::size_t d = r / static_cast<std::size_t>(std::max(every, 1));
+      if (d < uncontrolled_disp.size() && t <= t_resumed) {
+        o.uncontrolled_disp_envelope_m =
+            std::max(o.uncontrolled_disp_envelope_m, std::abs(uncontrolled_disp[d]));
+      }
       if (!std::isfinite(f)) ++o.non_finite_forces;
       if (t < t0) {
         prev = f;
@@ -231,6 +238,7 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
       if (t <= t_resumed) {
         o.peak_accel_after_mps2 =
             std::max(o.peak_accel_after_mps2, std::abs(rec.at(r, kColAccel)));
+        o.peak_disp_after_m = std::max(o.peak_disp_after_m, std::abs(rec.at(r, kColDisp)));
       }
       if (o.actuator_safe_at_s < 0) {
         if (static_cast<int>(rec.at(r, kColMode)) == 3) {
@@ -296,6 +304,8 @@ void FaultRun::WriteFaults(JsonWriter& j) const {
     j.Number("peak_force_after_n", o.peak_force_after_n);
     j.Number("peak_accel_after_mps2", o.peak_accel_after_mps2);
     j.Number("uncontrolled_envelope_mps2", o.uncontrolled_envelope_mps2);
+    j.Number("peak_disp_after_m", o.peak_disp_after_m);
+    j.Number("uncontrolled_disp_envelope_m", o.uncontrolled_disp_envelope_m);
     j.Integer("non_finite_forces", o.non_finite_forces);
     j.EndObject();
   }
@@ -303,8 +313,10 @@ void FaultRun::WriteFaults(JsonWriter& j) const {
 }
 
 void FaultRun::WriteJson(JsonWriter& j, const NumericTable& rec,
-                         const std::vector<double>& uncontrolled_accel, double force_limit_n) {
-  Evaluate(rec, uncontrolled_accel);
+                         const std::vector<double>& uncontrolled_accel,
+                         const std::vector<double>& uncontrolled_disp, int every,
+                         double force_limit_n) {
+  Evaluate(rec, uncontrolled_accel, uncontrolled_disp, every);
   j.Number("force_limit_n", std::isfinite(force_limit_n) ? force_limit_n : -1.0);
   WriteTransitions(j);
   WriteFaults(j);

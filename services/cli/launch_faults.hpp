@@ -30,6 +30,8 @@ struct FaultOutcome {
   double peak_force_after_n = 0;
   double peak_accel_after_mps2 = 0;        ///< top floor, from the injection until control resumes
   double uncontrolled_envelope_mps2 = 0;  ///< the uncontrolled twin's envelope: its peak from the start until then
+  double peak_disp_after_m = 0;          ///< top floor, from the injection until control resumes
+  double uncontrolled_disp_envelope_m = 0;  ///< the twin's peak displacement from the start until then
   long long non_finite_forces = 0;
 };
 
@@ -55,10 +57,13 @@ class FaultRun {
   /// Continues stopped processes before the run is stopped.
   void Finish(ProcessGroup& group);
   /// Evaluates every fault against the plant's record (plant.csv) and the uncontrolled twin.
-  void Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel);
+  /// uncontrolled_disp is decimated: one value every `every` samples.
+  void Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel,
+                const std::vector<double>& uncontrolled_disp = {}, int every = 1);
   /// summary.json: supervisor.transitions, faults, alarms (evaluates first).
   void WriteJson(JsonWriter& j, const NumericTable& rec,
-                 const std::vector<double>& uncontrolled_accel, double force_limit_n);
+                 const std::vector<double>& uncontrolled_accel,
+                 const std::vector<double>& uncontrolled_disp, int every, double force_limit_n);
   /// A run whose plant was killed has no results to show: summary.json says why, with the
   /// transitions and faults.
   int WritePlantLostSummary(const std::filesystem::path& dir, const std::string& mode, int domain);

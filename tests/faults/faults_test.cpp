@@ -55,7 +55,7 @@ void ExpectControllerLossBounds(const Row& r) {
   EXPECT_LE(r.Get("actuator_safe_at_s") - last, 0.010 + 1e-9) << r.summary;
   EXPECT_LE(r.Get("supervisor_safe_at_s") - last, 0.020 + 1e-9) << r.summary;
   EXPECT_GE(r.Get("supervisor_safe_at_s"), 0.0) << r.summary;
-  EXPECT_LE(r.Get("peak_accel_after_mps2"), 1.05 * r.Get("uncontrolled_envelope_mps2"))
+  EXPECT_LE(r.Get("peak_disp_after_m"), 1.05 * r.Get("uncontrolled_disp_envelope_m"))
       << r.summary;
 }
 
