@@ -230,7 +230,9 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
         if (rec.at(r, kColValid) > 0) last_valid = t;
         continue;
       }
-      if (std::isfinite(prev) && std::isfinite(f)) {
+      // Force steps of the fault's own course: until 0.2 s after control resumed (the blend
+      // is 50 ms); later ones belong to whatever happens next.
+      if (std::isfinite(prev) && std::isfinite(f) && t <= t_resumed + 0.2) {
         o.max_force_step_n = std::max(o.max_force_step_n, std::abs(f - prev));
       }
       prev = f;

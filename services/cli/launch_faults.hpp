@@ -20,7 +20,7 @@ struct FaultOutcome {
   double detected_at_s = -1;
   std::string detected_by;        ///< "source:code" of the first alarm or transition after it
   double recovered_at_s = -1;     ///< supervisor back to ACTIVE (or the standby took over)
-  double max_force_step_n = 0;    ///< largest |Δforce| between periods from the injection on
+  double max_force_step_n = 0;    ///< largest |Δforce| between periods, injection to 0.2 s after recovery
   std::string mode_at_injection;  ///< the supervisor's mode when the fault came
   std::string mode_reached;       ///< the supervisor's first new mode after the injection
   double actuator_safe_at_s = -1; ///< first period the actuator was SAFE after it

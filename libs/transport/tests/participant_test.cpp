@@ -210,7 +210,7 @@ struct Case<StatusMsg> {
   static constexpr const char* kWriter = profile::kStatusWriter;
   static constexpr const char* kReader = profile::kStatusReader;
   static StatusMsg Sample() {
-    StatusMsg m{5, 6, 1, 7000, 7.0, -0.3, 800.0, 1, 2, 3, 110.5, 250.25, 900.0, {}};
+    StatusMsg m{5, 6, 1, 7000, 7.0, -0.3, 800.0, 1, 2, 3, 110.5, 250.25, 900.0, {}, "", 0.0, {}};
     m.services = {{"plant", 11, ServiceState::kRunning, true, 0.05, 7000, 0, 1},
                   {"controller", 12, ServiceState::kFailed, false, 2.5, 6990, 4, 9}};
     m.mode = 3;
