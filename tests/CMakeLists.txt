@@ -22,7 +22,7 @@ add_dependencies(timing_test ${AMDTDC_SERVICES} amdtdc-deadline-probe)
 
 # The fault campaign, one test per row; realtime, so alone like the timing tests.
 amdtdc_add_test(NAME faults_test LABEL faults SERIAL
-  SOURCES faults/faults_test.cpp
+  SOURCES faults/faults_test.cpp faults/operator_test.cpp
   LIBS amdtdc::common)
 add_dependencies(faults_test ${AMDTDC_SERVICES})
 
