@@ -274,7 +274,7 @@ int Launch(const LaunchOptions& o) {
     }
     fault_run.TakeEvents(*events_in);
     fault_run.Poll(t_loop_s, group, *events_out);
-    if (fault_run.PlantGone(group)) break;
+    if (fault_run.PlantGone()) break;
     if (heard.last["plant"].state == ServiceState::kFinished) break;
     if (Seconds(last_print) >= print_every_s) {
       Progress(status, o.duration_s, tty);

@@ -122,8 +122,7 @@ void FaultRun::Poll(double t_s, ProcessGroup& group,
   }
 }
 
-bool FaultRun::PlantGone(const ProcessGroup& group) {
-  (void)group;
+bool FaultRun::PlantGone() const {
   return plant_killed_ &&
          std::chrono::steady_clock::now() - plant_killed_wall_ > std::chrono::seconds(1);
 }

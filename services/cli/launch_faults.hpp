@@ -52,7 +52,7 @@ class FaultRun {
   /// it happened is the fault's injected_at_s. Announces every fault as an event.
   void Poll(double t_s, ProcessGroup& group, transport::Writer<transport::EventMsg>& events);
   /// True once the plant was killed by a fault and the others had a second to react.
-  bool PlantGone(const ProcessGroup& group);
+  bool PlantGone() const;
   bool plant_killed() const { return plant_killed_; }
   /// Continues stopped processes before the run is stopped.
   void Finish(ProcessGroup& group);
