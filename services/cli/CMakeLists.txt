@@ -16,3 +16,9 @@ target_link_libraries(amdtdc PRIVATE amdtdc::report amdtdc::sim amdtdc::transpor
   CLI11::CLI11)
 target_link_libraries(amdtdc PRIVATE amdtdc::record)
 target_compile_definitions(amdtdc PRIVATE AMDTDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# ProcessGroup on programs from /bin: it starts processes, hence integration.
+amdtdc_add_test(NAME launch_process_test LABEL integration
+  SOURCES tests/launch_process_test.cpp launch_process.cpp
+  LIBS amdtdc::common)
+target_include_directories(launch_process_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

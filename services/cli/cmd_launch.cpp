@@ -212,13 +212,16 @@ int Launch(const LaunchOptions& o) {
     group.StopAll(3000);
     throw std::runtime_error(why);
   };
+  // The user's signal first: Ctrl-C reaches the services too, and they exit 0 of it.
   auto check_children = [&] {
-    if (const ProcessGroup::Child* c = group.Reap()) fail(Died(*c));
-    if (const int s = g_signal.load()) {
+    const ProcessGroup::Ended e = group.Poll(g_signal);
+    if (e.user_signal) {
       group.StopAll(3000);
-      std::fprintf(stderr, "\namdtdc: stopped by signal %d; every service stopped\n", s);
-      return s;
+      std::fprintf(stderr, "\namdtdc: stopped by signal %d; every service stopped\n",
+                   e.user_signal);
+      return e.user_signal;
     }
+    if (e.died) fail(Died(*e.died));
     return 0;
   };
 

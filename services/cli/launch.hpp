@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <sys/types.h>
 #include <vector>
@@ -21,21 +22,37 @@ class ProcessGroup {
     bool expected_exit = false;  ///< ended by an injected fault: not a failure
   };
 
+  /// What Poll found.
+  struct Ended {
+    int user_signal = 0;          ///< the user's SIGINT/SIGTERM if it came; then nothing died
+    const Child* died = nullptr;  ///< else the first child that ended unexpectedly, if any
+  };
+
+  /// Children from the launcher's own folder (build/bin).
+  ProcessGroup();
+  /// Children from exe_dir (tests: "/bin").
+  explicit ProcessGroup(std::string exe_dir);
   ~ProcessGroup();
-  /// Starts build/bin/amdtdc-NAME ARGS... with output to log_file; dies with the launcher.
+  /// Starts EXE_DIR/amdtdc-NAME ARGS... with output to log_file; dies with the launcher.
   /// exe: the executable's name if not amdtdc-NAME. A restarted service's log is appended to.
   void Start(const std::string& name, const std::vector<std::string>& args,
              const std::string& log_file, const std::string& exe = {});
   /// Reaps children that have ended; returns the first one found that ended since the last
   /// call and was not expected to (see Kill).
   const Child* Reap();
+  /// The launcher's check: the user's signal flag first, then Reap, then the flag again, so
+  /// that a child that ended of the same Ctrl-C (the services exit 0 on SIGINT) is never
+  /// reported as having died. Once the flag is set every child's end counts as expected.
+  Ended Poll(const std::atomic<int>& user_signal);
   /// The running child called name, or nullptr.
   Child* Find(const std::string& name);
-  /// Sends sig to the running child `name` (SIGKILL marks its end as expected). False if none.
+  /// Sends sig to the running child `name` (SIGKILL marks its end as expected; SIGTERM and
+  /// SIGKILL are followed by SIGCONT, as in StopAll). False if none.
   bool Signal(const std::string& name, int sig);
   /// SIGKILL to `name`, then starts it again with the same arguments.
   void Restart(const std::string& name);
-  /// SIGTERM to every running child, then waits up to grace_ms, then SIGKILL.
+  /// SIGTERM to every running child, then waits up to grace_ms, then SIGKILL. Each signal is
+  /// followed by SIGCONT, so that a stopped child (a `stop` fault) can act on it.
   void StopAll(int grace_ms);
   /// Waits up to timeout_ms for every child to end by itself; true if they did.
   bool WaitAll(int timeout_ms);
@@ -44,6 +61,7 @@ class ProcessGroup {
   static double PeakResidentMb(pid_t pid);
 
  private:
+  std::string exe_dir_;
   std::vector<Child> children_;
 };
 

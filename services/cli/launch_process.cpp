@@ -9,6 +9,7 @@
 #include <deque>
 #include <fstream>
 #include <thread>
+#include <utility>
 
 #include "amdtdc/common/error.hpp"
 #include "launch.hpp"
@@ -25,28 +26,48 @@ std::string ExeDir() {
   return path.substr(0, path.rfind('/'));
 }
 
+/// kill(pid, sig), then SIGCONT: a stopped process acts on no signal but SIGKILL until it
+/// is continued, and a SIGTERM would wait forever.
+bool End(pid_t pid, int sig) {
+  const bool sent = kill(pid, sig) == 0;
+  kill(pid, SIGCONT);
+  return sent;
+}
+
 }  // namespace
+
+ProcessGroup::ProcessGroup() : ProcessGroup(ExeDir()) {}
+
+ProcessGroup::ProcessGroup(std::string exe_dir) : exe_dir_(std::move(exe_dir)) {}
 
 ProcessGroup::~ProcessGroup() { StopAll(2000); }
 
 void ProcessGroup::Start(const std::string& name, const std::vector<std::string>& args,
                          const std::string& log_file, const std::string& exe_name) {
   const std::string program = exe_name.empty() ? "amdtdc-" + name : exe_name;
-  const std::string exe = ExeDir() + "/" + program;
+  const std::string exe = exe_dir_ + "/" + program;
   const bool again = std::any_of(children_.begin(), children_.end(),
                                  [&](const Child& c) { return c.name == name; });
   if (access(exe.c_str(), X_OK) != 0) {
     throw std::runtime_error(exe + " not found: build it with deploy/setup.sh");
   }
+  // Everything the child needs is built here: between fork and exec it may only make
+  // async-signal-safe calls (the launcher has DDS threads that may hold the heap's locks).
   std::vector<std::string> argv_s = {exe};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const char* const exe_path = exe.c_str();
+  const char* const log_path = log_file.c_str();
+  const int log_flags = O_WRONLY | O_CREAT | (again ? O_APPEND : O_TRUNC);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("cannot start " + exe + ": fork failed");
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);
-    const int fd = open(log_file.c_str(), O_WRONLY | O_CREAT | (again ? O_APPEND : O_TRUNC), 0644);
+    const int fd = open(log_path, log_flags, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
@@ -54,10 +75,7 @@ void ProcessGroup::Start(const std::string& name, const std::vector<std::string>
     }
     const int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    std::vector<char*> argv;
-    for (std::string& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
+    execv(exe_path, argv.data());
     _exit(127);
   }
   children_.push_back(Child{name, pid, true, 0, 0, log_file, program, args, false});
@@ -74,14 +92,14 @@ bool ProcessGroup::Signal(const std::string& name, int sig) {
   Child* c = Find(name);
   if (c == nullptr) return false;
   if (sig == SIGKILL) c->expected_exit = true;
-  return kill(c->pid, sig) == 0;
+  return sig == SIGKILL || sig == SIGTERM ? End(c->pid, sig) : kill(c->pid, sig) == 0;
 }
 
 void ProcessGroup::Restart(const std::string& name) {
   Child* c = Find(name);
   if (c == nullptr) return;
   c->expected_exit = true;
-  kill(c->pid, SIGKILL);
+  End(c->pid, SIGKILL);
   int status = 0;
   waitpid(c->pid, &status, 0);
   c->running = false;
@@ -105,6 +123,21 @@ const ProcessGroup::Child* ProcessGroup::Reap() {
   return first;
 }
 
+ProcessGroup::Ended ProcessGroup::Poll(const std::atomic<int>& user_signal) {
+  Ended e;
+  e.user_signal = user_signal.load();
+  if (e.user_signal == 0) {
+    e.died = Reap();
+    // The signal may have come while Reap looked, and ended the child it found.
+    e.user_signal = user_signal.load();
+  }
+  if (e.user_signal != 0) {
+    e.died = nullptr;
+    for (Child& c : children_) c.expected_exit = true;
+  }
+  return e;
+}
+
 bool ProcessGroup::WaitAll(int timeout_ms) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (true) {
@@ -119,11 +152,11 @@ bool ProcessGroup::WaitAll(int timeout_ms) {
 
 void ProcessGroup::StopAll(int grace_ms) {
   for (const Child& c : children_) {
-    if (c.running) kill(c.pid, SIGTERM);
+    if (c.running) End(c.pid, SIGTERM);
   }
   if (WaitAll(grace_ms)) return;
   for (const Child& c : children_) {
-    if (c.running) kill(c.pid, SIGKILL);
+    if (c.running) End(c.pid, SIGKILL);
   }
   WaitAll(1000);
 }
