@@ -7,6 +7,7 @@
 #include <functional>
 #include <sstream>
 
+#include "amdtdc/common/csv.hpp"
 #include "amdtdc/common/error.hpp"
 #include "commands.hpp"
 
@@ -163,8 +164,13 @@ int FaultCampaign(const CampaignOptions& o) {
   const fs::path dir = o.out;
   PrepareOutDir(dir);
   const double duration = o.at_s + o.after_s;
-  std::ofstream md(dir / "campaign.md");
-  std::ofstream csv(dir / "campaign.csv");
+  // Rows go into the temporary files as they come (a crash leaves those); the final names
+  // appear only when the campaign is complete.
+  const fs::path md_path = dir / "campaign.md", csv_path = dir / "campaign.csv";
+  const fs::path md_tmp = dir / "campaign.md.tmp", csv_tmp = dir / "campaign.csv.tmp";
+  std::ofstream md(md_tmp);
+  std::ofstream csv(csv_tmp);
+  if (!md || !csv) throw std::runtime_error(dir.string() + ": cannot write campaign.*.tmp");
   csv << "fault,spec,detection_latency_ms,detected_by,mode_reached,peak_force_after_n,"
          "recovered_at_s,max_force_step_n,late,lost,rejected,pass,failed_bounds\n";
   md << "# Fault campaign\n\n"
@@ -201,9 +207,7 @@ int FaultCampaign(const CampaignOptions& o) {
     std::string failures;
     for (const std::string& b : bad) failures += (failures.empty() ? "" : "; ") + b;
     if (!bad.empty()) ++failed;
-    auto field = [](const std::string& v) {
-      return v.find_first_of(",\"") == std::string::npos ? v : "\"" + v + "\"";
-    };
+    auto field = [](const std::string& v) { return CsvField(v); };
     auto plain = [](double v, int digits) { return v < 0 ? std::string() : Num(v, digits); };
     csv << row.name << ',' << field(lo.faults.front()) << ',' << plain(latency_ms, 1) << ','
         << field(f.detected_by) << ',' << f.mode_reached << ',' << plain(f.peak_force_after_n, 0)
@@ -219,6 +223,11 @@ int FaultCampaign(const CampaignOptions& o) {
     md.flush();
   }
   md << "\nBounds: " << "docs/safety.md. Per row: DIR/<fault>/summary.json.\n";
+  md.close();
+  csv.close();
+  if (!md || !csv) throw std::runtime_error(dir.string() + ": write failed (disk full?)");
+  fs::rename(md_tmp, md_path);
+  fs::rename(csv_tmp, csv_path);
   std::printf("\ncampaign: %zu rows, %d outside their bounds; wrote %s/campaign.{md,csv}\n",
               rows.size(), failed, dir.string().c_str());
   return failed == 0 ? 0 : 1;

@@ -77,5 +77,24 @@ TEST(CsvWriter, AbandonedWriterLeavesNoFile) {
   EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
 }
 
+TEST(CsvField, PlainTextIsLeftAsIs) {
+  EXPECT_EQ(CsvField("plant:command_missing"), "plant:command_missing");
+  EXPECT_EQ(CsvField(""), "");
+}
+
+TEST(CsvField, CommaIsQuoted) {
+  EXPECT_EQ(CsvField("not SAFE; force step, 5 %"), R"("not SAFE; force step, 5 %")");
+}
+
+TEST(CsvField, QuoteIsDoubledInsideQuotes) {
+  EXPECT_EQ(CsvField(R"(mode "SAFE")"), R"("mode ""SAFE""")");
+  EXPECT_EQ(CsvField(R"(")"), R"("""")");
+}
+
+TEST(CsvField, NewlineAndCarriageReturnAreQuoted) {
+  EXPECT_EQ(CsvField("the run failed:\nline 2"), "\"the run failed:\nline 2\"");
+  EXPECT_EQ(CsvField("a\r\nb"), "\"a\r\nb\"");
+}
+
 }  // namespace
 }  // namespace amdtdc

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace amdtdc {
@@ -53,6 +54,11 @@ class CsvWriter {
   std::vector<char> buffer_;
   std::size_t used_ = 0;
 };
+
+/// One field of a text CSV row, as RFC 4180 has it: the text as is, unless it holds a comma,
+/// a double quote, CR or LF; then in double quotes, each double quote doubled
+/// (`say "hi"` → `"say ""hi"""`).
+std::string CsvField(std::string_view text);
 
 /// Writes text to path atomically (temp file + rename). Throws std::runtime_error on failure.
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& text);
