@@ -2,7 +2,7 @@ add_library(amdtdc_service common/src/service.cpp)
 add_library(amdtdc::service ALIAS amdtdc_service)
 target_include_directories(amdtdc_service PUBLIC common/include)
 target_link_libraries(amdtdc_service
-  PUBLIC amdtdc::transport amdtdc::config amdtdc::common spdlog::spdlog
+  PUBLIC amdtdc::transport amdtdc::config amdtdc::safety amdtdc::common spdlog::spdlog
   PRIVATE CLI11::CLI11)
 
 # amdtdc_add_service(NAME name SOURCES ...): one executable amdtdc-NAME per process.

@@ -7,6 +7,12 @@ add_dependencies(cli_test amdtdc)
 set(AMDTDC_SERVICES amdtdc amdtdc-wind amdtdc-plant amdtdc-sensor amdtdc-controller
     amdtdc-supervisor)
 
+# The release after a controller loss, offline on the preset (the measurement behind
+# safety.release_s).
+amdtdc_add_test(NAME release_test LABEL unit
+  SOURCES release_test.cpp
+  LIBS amdtdc::sim amdtdc::safety amdtdc::config)
+
 amdtdc_add_test(NAME distributed_test LABEL integration
   SOURCES distributed_test.cpp
   LIBS amdtdc::common)

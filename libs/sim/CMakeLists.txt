@@ -3,7 +3,8 @@ add_library(amdtdc_sim
   src/setup.cpp
   src/simulator.cpp
   src/sweep.cpp
-  src/spectrum.cpp)
+  src/spectrum.cpp
+  src/command_ledger.cpp)
 add_library(amdtdc::sim ALIAS amdtdc_sim)
 target_include_directories(amdtdc_sim PUBLIC include)
 target_link_libraries(amdtdc_sim
@@ -12,4 +13,5 @@ target_link_libraries(amdtdc_sim
 
 amdtdc_add_test(NAME sim_test LABEL unit
   SOURCES tests/plant_test.cpp tests/simulator_test.cpp tests/spectrum_test.cpp
+    tests/command_ledger_test.cpp
   LIBS amdtdc::sim)

@@ -26,9 +26,27 @@ struct Row {
 
 const Row kRows[] = {
     {"controller-kill", "controller:kill@T", false,
-     "actuator ramps to zero ≤ 10 ms after the last valid command; SAFE ≤ 20 ms; displacement ≤ 1.05 × uncontrolled"},
+     "actuator SAFE ≤ hold_s + 10 ms after the last valid command; top-floor acceleration after it ≤ 1.4 × uncontrolled (docs/safety.md)"},
     {"controller-stop", "controller:stop@T+0.5", false,
      "as controller-kill; control resumes after SIGCONT"},
+    {"controller-stall-30ms", "controller:stop@T+0.03", false,
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+    {"plant-stall-30ms", "plant:stop@T+0.03", false,
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+    {"sensor-stall-30ms", "sensor:stop@T+0.03", false,
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+    {"wind-stall-30ms", "wind:stop@T+0.03", false,
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+    {"supervisor-stall-30ms", "supervisor:stop@T+0.03", false,
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+    {"plant-stall-500ms", "plant:stop@T+0.5", false,
+     "actuator SAFE ≤ hold_s + 10 ms after the last valid command; back to ACTIVE after"},
+    {"sensor-stall-500ms", "sensor:stop@T+0.5", false,
+     "actuator SAFE ≤ hold_s + 10 ms after the last valid command; back to ACTIVE after"},
+    {"wind-stall-500ms", "wind:stop@T+0.5", false,
+     "the wind is buffered ahead: no SAFE, stable, normalised peak ≤ 0.2"},
+    {"supervisor-stall-500ms", "supervisor:stop@T+0.5", false,
+     "the loop runs on without it: no SAFE, stable, normalised peak ≤ 0.2"},
     {"controller-restart", "controller:restart@T", false,
      "SAFE, then resumes after the restart with a force step ≤ 5 % of the limit"},
     {"standby-takeover", "controller:kill@T", true,
@@ -82,18 +100,34 @@ std::vector<std::string> Check(const Row& row, const LaunchReport& r) {
   const FaultOutcome& f = r.faults.front();
   const std::string name = row.name;
   const double limit = r.force_limit_n;
+  const double hold = r.hold_s;
   const double detect = f.detected_at_s >= 0 ? f.detected_at_s - f.injected_at_s : 1e9;
   need(f.non_finite_forces == 0, "a non-finite force was applied");
+  auto safe_in_time = [&] {
+    need(f.actuator_safe_at_s >= 0 &&
+             f.actuator_safe_at_s - f.last_valid_command_s <= hold + 0.010 + 1e-9,
+         "actuator not SAFE within hold_s + 10 ms of the last valid command");
+  };
+  const bool stall = name.find("-stall-") != std::string::npos;
+  const bool ridden = stall && (name.find("-30ms") != std::string::npos ||
+                                name.rfind("wind-", 0) == 0 || name.rfind("supervisor-", 0) == 0);
   if (name == "controller-kill" || name == "controller-stop") {
-    need(f.actuator_safe_at_s >= 0 && f.actuator_safe_at_s - f.last_valid_command_s <= 0.010 + 1e-9,
-         "actuator not SAFE within 10 ms of the last valid command");
-    need(f.supervisor_safe_at_s >= 0 && f.supervisor_safe_at_s - f.last_valid_command_s <= 0.020 + 1e-9,
-         "supervisor not SAFE within 20 ms of the last valid command");
-    // The structural response (displacement). The acceleration is reported, not bounded:
-    // releasing the force jolts the top floor by up to force / floor mass (docs/safety.md).
-    need(f.peak_disp_after_m <= 1.05 * f.uncontrolled_disp_envelope_m,
-         "displacement after the fault beyond 1.05 × the uncontrolled twin's envelope");
+    safe_in_time();
+    // The release is smooth: no jolt. A lost controller still lets the building beat past the
+    // uncontrolled envelope (free vibration on top of the forced one, up to 1.25 × from rest
+    // offline, 1.35 with the release: tests/release_test.cpp), so the bound is 1.4, not 1.0.
+    need(f.peak_accel_after_mps2 <= 1.4 * f.uncontrolled_envelope_mps2,
+         "top-floor acceleration after the fault beyond 1.4 × the uncontrolled twin's envelope");
     if (name == "controller-stop") need(f.recovered_at_s >= 0, "control did not resume after SIGCONT");
+  } else if (ridden) {
+    need(f.safe_transitions == 0, "the supervisor went SAFE (" +
+                                      std::to_string(f.safe_transitions) + " times)");
+    need(r.stable, "unstable");
+    need(r.normalized_peak_accel <= 0.2, "normalised peak of the run " +
+                                             std::to_string(r.normalized_peak_accel) + " > 0.2");
+  } else if (stall) {
+    safe_in_time();
+    need(f.recovered_at_s >= 0, "not back to ACTIVE after the stall");
   } else if (name == "controller-restart") {
     need(f.mode_reached == "SAFE", "not SAFE while the controller was down");
     need(f.recovered_at_s >= 0, "control did not resume after the restart");

@@ -318,6 +318,7 @@ int Launch(const LaunchOptions& o) {
       o.report->faults = fault_run.outcomes();
       o.report->info_codes = fault_run.InfoCodes();
       o.report->force_limit_n = setup.actuator.force_limit_n;
+      o.report->hold_s = scenario.safety.hold_s;
     }
     return rc;
   }
@@ -441,6 +442,7 @@ int Launch(const LaunchOptions& o) {
     r.lost = static_cast<long long>(plant.lost);
     r.rejected = static_cast<long long>(plant.rejected);
     r.force_limit_n = setup.actuator.force_limit_n;
+    r.hold_s = scenario.safety.hold_s;
     r.faults = fault_run.outcomes();
     r.info_codes = fault_run.InfoCodes();
   }

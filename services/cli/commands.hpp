@@ -55,6 +55,7 @@ struct LaunchReport {
   double normalized_peak_accel = 0;
   long long samples = 0, late = 0, lost = 0, rejected = 0;
   double force_limit_n = 0;
+  double hold_s = 0;                 ///< safety.hold_s of the run
   std::vector<std::string> info_codes;  ///< codes of the run's info events ("standby_takeover", ...)
   std::vector<FaultOutcome> faults;
 };

@@ -25,6 +25,7 @@ std::string ProcessName(Target t) {
   switch (t) {
     case Target::kController: return "controller";
     case Target::kPlant: return "plant";
+    case Target::kSensor: return "sensor";
     case Target::kSupervisor: return "supervisor";
     case Target::kWind: return "wind";
     default: return {};
@@ -39,6 +40,36 @@ int Severity(const std::string& mode) {
 }
 
 }  // namespace
+
+std::vector<std::string> DetectingCodes(const fault::FaultSpec& f) {
+  const std::vector<std::string> controller_gone = {
+      "plant:command_gap", "plant:command_timeout", "supervisor:controller_lost",
+      "supervisor:primary_controller_lost", "plant:standby_takeover"};
+  switch (f.target) {
+    case Target::kController:
+      return controller_gone;
+    case Target::kSensor:
+      switch (f.kind) {
+        case Kind::kStuck: return {"controller:measurement_stuck"};
+        case Kind::kNan: return {"controller:measurement_non_finite"};
+        case Kind::kSpike: return {"controller:measurement_spike", "controller:measurement_out_of_range"};
+        default:  // dropout, stop: the stream falls silent
+          return {"controller:measurement_gap", "controller:measurement_lost",
+                  "plant:command_gap", "supervisor:sensor_lost"};
+      }
+    case Target::kCommand:
+      if (f.kind == Kind::kCorrupt) return {"plant:command_corrupt"};
+      return {"plant:command_missing", "plant:command_gap", "plant:command_stale"};
+    case Target::kPlant:
+      return {"supervisor:plant_silent", "supervisor:plant_lost", "controller:measurement_gap",
+              "controller:measurement_lost"};
+    case Target::kSupervisor:
+      return {"supervisor:supervisor_recovered"};
+    case Target::kWind:
+      return {"plant:wind_missing", "supervisor:wind_lost"};
+  }
+  return {};
+}
 
 FaultRun::FaultRun(std::vector<fault::FaultSpec> faults, double dt_s) : dt_s_(dt_s) {
   for (fault::FaultSpec& f : faults) {
@@ -164,19 +195,28 @@ void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& unco
     }
     o.mode_at_injection = mode_at;
     if (mode_at == "SAFE") o.supervisor_safe_at_s = i.injected_at_s;
-    // Detection and recovery from the events.
+    // Detection and recovery from the events: only the alarms that detect this kind of
+    // fault count; the others (a stall of the host, the fault's consequences) are listed.
+    const std::vector<std::string> detecting = DetectingCodes(i.spec);
     int worst = 0;
     std::int64_t detected_ns = 0;
     for (const transport::EventMsg& e : events_) {
       if (e.source == "launcher" || e.t_s < t0 || e.t_s > t_end) continue;
-      const bool signal = e.kind == transport::EventKind::kAlarm ||
-                          e.kind == transport::EventKind::kTransition ||
-                          (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover");
+      const std::string what = e.source + ":" + e.code;
+      const bool detects =
+          std::find(detecting.begin(), detecting.end(), what) != detecting.end();
       // The first to notice, by the host's clock (a stopped process reports late).
-      if (signal && (o.detected_at_s < 0 || e.t_ns < detected_ns)) {
+      if (detects && (o.detected_at_s < 0 || e.t_ns < detected_ns)) {
         o.detected_at_s = e.t_s;
-        o.detected_by = e.source + ":" + e.code;
+        o.detected_by = what;
         detected_ns = e.t_ns;
+      } else if (!detects && (e.kind == transport::EventKind::kAlarm ||
+                              e.kind == transport::EventKind::kTransition)) {
+        if (o.unrelated.size() < 20) o.unrelated.push_back(what);
+      }
+      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition &&
+          e.to_mode == static_cast<std::uint8_t>(safety::Mode::kSafe)) {
+        ++o.safe_transitions;
       }
       if (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover" &&
           o.takeover_at_s < 0) {
@@ -295,6 +335,10 @@ void FaultRun::WriteFaults(JsonWriter& j) const {
   for (const FaultOutcome& o : outcomes_) {
     j.BeginObject().String("spec", o.spec).Number("injected_at_s", o.injected_at_s);
     j.Number("detected_at_s", o.detected_at_s).String("detected_by", o.detected_by);
+    j.BeginArray("unrelated_events");
+    for (const std::string& u : o.unrelated) j.String({}, u);
+    j.EndArray();
+    j.Integer("safe_transitions", o.safe_transitions);
     j.Number("recovered_at_s", o.recovered_at_s).Number("max_force_step_n", o.max_force_step_n);
     j.String("mode_reached", o.mode_reached);
     j.String("mode_at_injection", o.mode_at_injection);

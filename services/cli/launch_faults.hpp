@@ -18,7 +18,9 @@ struct FaultOutcome {
   std::string spec;
   double injected_at_s = -1;
   double detected_at_s = -1;
-  std::string detected_by;        ///< "source:code" of the first alarm or transition after it
+  std::string detected_by;        ///< "source:code" of the first detecting alarm (DetectingCodes) after it
+  std::vector<std::string> unrelated;  ///< "source:code" of the other alarms and transitions meanwhile
+  int safe_transitions = 0;       ///< supervisor transitions to SAFE from the injection to the end
   double recovered_at_s = -1;     ///< supervisor back to ACTIVE (or the standby took over)
   double max_force_step_n = 0;    ///< largest |Δforce| between periods, injection to 0.2 s after recovery
   std::string mode_at_injection;  ///< the supervisor's mode when the fault came
@@ -34,6 +36,10 @@ struct FaultOutcome {
   double uncontrolled_disp_envelope_m = 0;  ///< the twin's peak displacement from the start until then
   long long non_finite_forces = 0;
 };
+
+/// The "source:code" events that detect a fault of this kind (docs/safety.md, fault table):
+/// only these count as its detection; every other event after it is listed as unrelated.
+std::vector<std::string> DetectingCodes(const fault::FaultSpec& f);
 
 /// The faults of one `amdtdc launch --fault ...` run: exports the message faults to the
 /// services' fault layer, injects the process faults on time, gathers every event, and

@@ -23,6 +23,7 @@ safety::MonitorParams MonitorFrom(const config::Scenario& s) {
   p.spike_mps2 = s.safety.spike_mps2;
   p.stuck_samples = s.safety.stuck_samples;
   p.gap_ns = std::llround(s.safety.measurement_gap_s * 1e9);
+  p.hold_ns = std::llround(s.safety.hold_s * 1e9);
   p.readmit_ns = std::llround(s.safety.readmit_s * 1e9);
   safety::Validate(p);
   return p;
@@ -47,7 +48,8 @@ class ControllerService {
         controller_(setup.tdc),
         monitor_(MonitorFrom(scenario)),
         deadline_(std::llround(scenario.sim.dt_s * 1e9)),
-        gap_ms_(scenario.safety.measurement_gap_s * 1e3) {}
+        gap_ms_(scenario.safety.measurement_gap_s * 1e3),
+        hold_ms_(scenario.safety.hold_s * 1e3) {}
 
   int Run() {
     auto unmatched = [&] {
@@ -72,8 +74,18 @@ class ControllerService {
         OnSilence();
         continue;
       }
+      // Every waiting sample is judged; only the newest is answered: after a stall of this
+      // process, a backlog of stale samples would only make stale commands.
+      bool have = false;
+      safety::SampleVerdict verdict;
       while (input_->Take(in)) {
-        Answer(in, cmd);
+        if (have) ++skipped_;
+        verdict = Judge(in);
+        newest_ = in;
+        have = true;
+      }
+      if (have) {
+        Answer(newest_, verdict, cmd);
         cmd.t_publish_ns = rt::MonotonicNs();
         output_->Write(cmd);
         counters_.samples_out.fetch_add(1, std::memory_order_relaxed);
@@ -86,56 +98,91 @@ class ControllerService {
         if (service::StopDirected(*directives_, o_.name)) break;
       }
     }
+    if (skipped_ > 0) {
+      spdlog::info("{} measurements were skipped for a newer one (this process was stalled)",
+                   skipped_);
+    }
     return 0;
   }
 
  private:
-  /// No measurement within half the gap time: a gap once it lasts safety.measurement_gap_s.
+  /// No measurement within half the gap time: a gap once it lasts safety.measurement_gap_s
+  /// (the controller holds: it has nothing to answer, and the actuator holds the last force),
+  /// a lost stream once it lasts safety.hold_s.
   void OnSilence() {
     const std::int64_t now = rt::MonotonicNs();
     counters_.deadline_missed.store(deadline_.Total(now), std::memory_order_relaxed);
     // Lockstep runs on sample time: a pause of the wall clock is not a gap.
     if (o_.pacing == service::Pacing::kLockstep) return;
-    if (monitor_.CheckGap(now) || monitor_.active() == safety::SampleFault::kGap) {
-      // The gap's time: the last sample's plus the silence since it arrived.
-      const double t_s = static_cast<double>(last_k_) * dt_s_ +
-                         static_cast<double>(now - last_arrival_ns_) * 1e-9;
-      events_.Alarm(last_k_, "measurement_gap", gap_ms_,
-                    "no measurement for more than " + Format(gap_ms_) +
-                        " ms: is amdtdc-sensor running?",
-                    t_s);
-      resync_ = true;
+    monitor_.CheckGap(now);
+    monitor_.CheckLost(now);
+    if (monitor_.active() != safety::SampleFault::kGap) return;
+    // The gap's time: the last sample's plus the silence since it arrived.
+    const double t_s = static_cast<double>(last_k_) * dt_s_ +
+                       static_cast<double>(now - last_arrival_ns_) * 1e-9;
+    const double silent_ms = static_cast<double>(now - last_arrival_ns_) * 1e-6;
+    if (monitor_.lost()) {
+      events_.AlarmWith(last_k_, safety::Alarm::kMeasurementLost, silent_ms, [&] {
+        return "no measurement for " + Format(hold_ms_) + " ms: is amdtdc-sensor running?";
+      }, t_s);
+    } else {
+      events_.AlarmWith(last_k_, safety::Alarm::kMeasurementGap, silent_ms, [&] {
+        return "no measurement for " + Format(gap_ms_) + " ms: holding (up to " +
+               Format(hold_ms_) + " ms)";
+      }, t_s);
     }
+    resync_ = true;
   }
 
-  /// Measurement k → command k. An implausible measurement is answered by holding the last
-  /// command (flagged hold), counted, and reported as an alarm.
-  void Answer(const transport::MeasurementMsg& m, transport::CommandMsg& cmd) {
+  /// Judges one arriving measurement (every one, even those not answered): the monitor, the
+  /// counters and the alarm of a faulty sample.
+  safety::SampleVerdict Judge(const transport::MeasurementMsg& m) {
     const std::int64_t now = rt::MonotonicNs();
     deadline_.OnSample(now);
     counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
     counters_.k.store(m.k, std::memory_order_relaxed);
     last_k_ = m.k;
     last_arrival_ns_ = now;
+    const safety::SampleVerdict v = monitor_.Check(
+        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, JudgedAt(m, now));
+    if (!v.usable) {
+      counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+      if (const auto alarm = safety::AlarmOf(v.fault)) {
+        events_.AlarmWith(m.k, *alarm, m.accel_mps2, [&] {
+          const std::string what = safety::SampleFaultName(v.fault);
+          return "measurement of sample " + std::to_string(m.k) + " is " + what + " (accel " +
+                 Format(m.accel_mps2) + " m/s²): command held";
+        });
+      }
+    }
+    return v;
+  }
+
+  /// Lockstep runs on sample time: the monitor judges gaps by sample number there.
+  std::int64_t JudgedAt(const transport::MeasurementMsg& m, std::int64_t now) const {
+    return o_.pacing == service::Pacing::kLockstep
+               ? static_cast<std::int64_t>(m.k) * std::llround(dt_s_ * 1e9)
+               : now;
+  }
+
+  /// Measurement k → command k. An implausible measurement is answered by holding the last
+  /// command; a stream not yet trusted again after a fault (readmission, docs/safety.md) by
+  /// holding the force acting at the sample; both flagged hold (mode 1).
+  void Answer(const transport::MeasurementMsg& m, const safety::SampleVerdict& v,
+              transport::CommandMsg& cmd) {
     cmd.k = m.k;
     cmd.t_plant_ns = m.t_plant_ns;
     cmd.t_sensor_ns = m.t_publish_ns;
     cmd.source = source_;
-    // Lockstep runs on sample time: the monitor judges gaps by sample number there.
-    const std::int64_t judged_at =
-        o_.pacing == service::Pacing::kLockstep
-            ? static_cast<std::int64_t>(m.k) * std::llround(dt_s_ * 1e9)
-            : now;
-    const safety::SampleVerdict v = monitor_.Check(
-        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, judged_at);
+    cmd.mode = 1;
     if (!v.usable) {
-      counters_.rejected.fetch_add(1, std::memory_order_relaxed);
       cmd.force_n = state_.last_command_n;
-      cmd.mode = 1;
-      const std::string what = safety::SampleFaultName(v.fault);
-      events_.Alarm(m.k, "measurement_" + what, m.accel_mps2,
-                    "measurement of sample " + std::to_string(m.k) + " is " + what +
-                        " (accel " + Format(m.accel_mps2) + " m/s²): command held");
+      return;
+    }
+    if (!monitor_.trusted(JudgedAt(m, last_arrival_ns_))) {
+      cmd.force_n = m.applied_force_n;
+      state_.last_command_n = cmd.force_n;
+      resync_ = true;
       return;
     }
     // After a gap or a restart, take up from the force acting at this sample (the
@@ -167,6 +214,9 @@ class ControllerService {
   safety::MeasurementMonitor monitor_;
   service::DeadlineCounter deadline_;
   double gap_ms_;
+  double hold_ms_;
+  transport::MeasurementMsg newest_{};
+  std::uint64_t skipped_ = 0;
   std::uint64_t last_k_ = 0;
   std::int64_t last_arrival_ns_ = 0;
   bool resync_ = true;

@@ -1,11 +1,13 @@
 #include "plant_service.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "amdtdc/common/realtime.hpp"
+#include "amdtdc/sim/command_ledger.hpp"
 
 namespace amdtdc::plant {
 namespace {
@@ -17,6 +19,9 @@ constexpr std::uint64_t kMaxWindBlock = 1000;
 constexpr std::int64_t kLockstepTimeoutNs = 10'000'000'000;
 constexpr double kLatencyBinUs = 10.0;
 constexpr std::size_t kLatencyBins = 2000;
+
+/// Nanoseconds as milliseconds for a message, to 3 significant digits (0.5 ms stays 0.5).
+std::string FormatMs(double ns) { return fmt::format("{:.3g}", ns * 1e-6); }
 
 }  // namespace
 
@@ -62,8 +67,9 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
   guard_params_.force_limit_n = limit;
   guard_params_.degraded_fraction = safety.degraded_force_fraction;
   guard_params_.reject_factor = safety.reject_factor;
-  guard_params_.timeout_ns = std::llround(safety.command_timeout_s * 1e9);
-  guard_params_.ramp_ns = std::llround(safety.ramp_s * 1e9);
+  guard_params_.gap_ns = std::llround(safety.command_timeout_s * 1e9);
+  guard_params_.hold_ns = std::llround(safety.hold_s * 1e9);
+  guard_params_.release_ns = std::llround(safety.release_s * 1e9);
   guard_params_.blend_ns = std::llround(safety.blend_s * 1e9);
   guard_params_.takeover_ns = std::llround(safety.takeover_s * 1e9);
   safety::Validate(guard_params_);
@@ -97,12 +103,18 @@ void PlantService::TakeDirectives(std::uint64_t k, std::int64_t now_ns) {
 safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint64_t k,
                                     std::int64_t t_rx) {
   const safety::Verdict v = guard_->OnCommand({cmd.k, cmd.force_n, cmd.source}, k, t_rx);
+  if (guard_->RodeThrough()) {
+    NoteMode(k, "ride_through",
+             "valid commands came back during the release: blending back to them");
+  }
   if (v.reject != safety::Reject::kNone) {
     counters_.rejected.fetch_add(1, std::memory_order_relaxed);
-    const std::string why = safety::RejectName(v.reject);
-    events_.Alarm(k, "command_" + why, cmd.force_n,
-                  "command for sample " + std::to_string(cmd.k) + " rejected (" + why +
-                      ") at sample " + std::to_string(k));
+    if (const auto alarm = safety::AlarmOf(v.reject)) {
+      events_.AlarmWith(k, *alarm, cmd.force_n, [&] {
+        return "command for sample " + std::to_string(cmd.k) + " rejected (" +
+               safety::RejectName(v.reject) + ") at sample " + std::to_string(k);
+      });
+    }
   } else {
     period_valid_ = 1;
   }
@@ -130,39 +142,49 @@ void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantO
     ++missed_count_;
     const std::uint64_t oldest = missed_k_[missed_count_ % kMissWindow];
     if (missed_count_ >= kMissWindow && k - oldest < kMissSpan) {
-      events_.Alarm(k, "command_missing", static_cast<double>(kMissWindow),
-                    std::to_string(kMissWindow) + " of the last " + std::to_string(kMissSpan) +
-                        " samples had no command by the end of their period (delayed or lost)");
+      events_.AlarmWith(k, safety::Alarm::kCommandMissing, static_cast<double>(kMissWindow), [] {
+        return std::to_string(kMissWindow) + " of the last " + std::to_string(kMissSpan) +
+               " samples had no command by the end of their period (delayed or lost)";
+      });
     }
+  }
+  const std::int64_t last = guard_->last_valid_ns();
+  const double silent_ms = last < 0 ? -1.0 : static_cast<double>(now_ns - last) * 1e-6;
+  // The tiers (docs/safety.md): a gap holds the force, the hold time trips to SAFE.
+  if (guard_->GapBegan(now_ns)) {
+    events_.AlarmWith(k, safety::Alarm::kCommandGap, silent_ms, [&] {
+      return "no valid command for " + FormatMs(guard_params_.gap_ns) +
+             " ms: holding the last force for up to " + FormatMs(guard_params_.hold_ns) + " ms";
+    });
   }
   if (guard_->Check(now_ns)) {
     NoteMode(k, "command_timeout",
-             "no valid command for " + std::to_string(guard_params_.timeout_ns / 1'000'000) +
-                 " ms: force ramping to zero");
+             "no valid command for " + FormatMs(guard_params_.hold_ns) +
+                 " ms: releasing the force over " + FormatMs(guard_params_.release_ns) + " ms");
   }
-  const std::int64_t last = guard_->last_valid_ns();
   if (guard_->mode() == safety::Mode::kSafe && guard_->tripped_at_ns() >= 0 &&
-      (last < 0 || now_ns - last >= guard_params_.timeout_ns)) {
-    events_.Alarm(k, "command_timeout", static_cast<double>(now_ns - last) * 1e-6,
-                  "no valid command for " +
-                      std::to_string(guard_params_.timeout_ns / 1'000'000) +
-                      " ms: the actuator is SAFE (is amdtdc-controller running?)");
+      (last < 0 || now_ns - last >= guard_params_.hold_ns)) {
+    events_.AlarmWith(k, safety::Alarm::kCommandTimeout, silent_ms, [&] {
+      return "no valid command for " + FormatMs(guard_params_.hold_ns) +
+             " ms: the actuator is SAFE (is amdtdc-controller running?)";
+    });
   }
   // Commands the transport refused (CRC mismatch: corrupted on the way).
   if (const std::uint64_t r = commands_->rejected(); r != reader_rejected_seen_) {
     counters_.rejected.fetch_add(r - reader_rejected_seen_, std::memory_order_relaxed);
     reader_rejected_seen_ = r;
-    events_.Alarm(k, "command_corrupt", static_cast<double>(r),
+    events_.Alarm(k, safety::Alarm::kCommandCorrupt, static_cast<double>(r),
                   "a command failed its CRC check and was discarded");
   }
   guard_->EndPeriod();
   if (const std::uint64_t sat = guard_->saturated_periods(); sat != saturated_seen_) {
     saturated_seen_ = sat;
     ++saturated_run_;
-    if (static_cast<double>(saturated_run_) * setup_.dt_s >= safety_.saturation_alarm_s) {
-      events_.Alarm(k, "force_saturated", static_cast<double>(saturated_run_) * setup_.dt_s,
-                    "the force has been at its limit for " +
-                        std::to_string(static_cast<double>(saturated_run_) * setup_.dt_s) + " s");
+    const double saturated_s = static_cast<double>(saturated_run_) * setup_.dt_s;
+    if (saturated_s >= safety_.saturation_alarm_s) {
+      events_.AlarmWith(k, safety::Alarm::kForceSaturated, saturated_s, [&] {
+        return "the force has been at its limit for " + FormatMs(saturated_s * 1e9) + " ms";
+      });
     }
   } else {
     saturated_run_ = 0;
@@ -181,15 +203,18 @@ void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantO
   diverging_run_ = closed && k >= settled_from_k_ && std::abs(out.accel_mps2) > bound
                        ? diverging_run_ + 1
                        : 0;
-  if (diverging_run_ * setup_.dt_s >= 0.1) {
-    events_.Alarm(k, "divergence", out.accel_mps2,
-                  "top-floor acceleration beyond " + std::to_string(safety_.divergence_factor) +
-                      " × the uncontrolled envelope");
+  if (static_cast<double>(diverging_run_) * setup_.dt_s >= 0.1) {
+    events_.AlarmWith(k, safety::Alarm::kDivergence, out.accel_mps2, [&] {
+      return fmt::format("top-floor acceleration beyond {:.3g} × the uncontrolled envelope",
+                         safety_.divergence_factor);
+    });
   }
   if (wind_missing_ != wind_missing_seen_) {
     wind_missing_seen_ = wind_missing_;
-    events_.Alarm(k, "wind_missing", static_cast<double>(wind_missing_),
-                  "no wind load for this sample: holding the last one (is amdtdc-wind running?)");
+    events_.AlarmWith(k, safety::Alarm::kWindMissing, static_cast<double>(wind_missing_), [] {
+      return std::string(
+          "no wind load for this sample: holding the last one (is amdtdc-wind running?)");
+    });
   }
 }
 
@@ -368,8 +393,8 @@ void PlantService::RunRealtime() {
   // Buffer the first 200 ms of wind before the clock starts.
   WaitForWind(std::min<std::uint64_t>(steps_ - 1, 200), true);
   transport::CommandMsg cmd;
-  std::vector<std::int64_t> published_ns(1024, 0);  // t_publish of recent samples
-  std::vector<std::uint8_t> answered(1024, 1);
+  sim::CommandLedger ledger(1024);
+  std::uint64_t lost_seen = 0;
   service::AllocationMeter meter(counters_);
   double force = 0.0;
   const int every = setup_.output_every;
@@ -395,14 +420,13 @@ void PlantService::RunRealtime() {
     force = guard_->Force(GuardTime(tick));
     WaitForWind(k, false);
     const sim::PlantOutput out = plant_.Output(state_);
-    // A sample still unanswered 1024 periods later is lost.
-    const std::size_t slot = k % answered.size();
-    if (k >= answered.size() && !answered[slot]) {
-      counters_.lost.fetch_add(1, std::memory_order_relaxed);
-    }
-    answered[slot] = 0;
     const std::int64_t t_pub = rt::MonotonicNs();
-    published_ns[slot] = t_pub;
+    // A sample still unanswered 1024 periods later is lost.
+    ledger.Publish(k, t_pub);
+    if (ledger.lost() != lost_seen) {
+      counters_.lost.fetch_add(ledger.lost() - lost_seen, std::memory_order_relaxed);
+      lost_seen = ledger.lost();
+    }
     Publish(k, t_pub);
     const double* wind = WindRow(k);
     int pos = 0;
@@ -419,25 +443,28 @@ void PlantService::RunRealtime() {
         counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
         command_deadline_.OnSample(t_rx);
         const safety::Verdict v = Judge(cmd, k, t_rx);
-        if (v.reject != safety::Reject::kNone) continue;  // non-finite, implausible, future, stale, repeated
-        if (cmd.k > k || k - cmd.k >= answered.size()) continue;
-        const bool counted = answered[cmd.k % answered.size()] != 0;
-        answered[cmd.k % answered.size()] = 1;
-        if (!v.applied || counted) continue;  // held by the guard (SAFE, STANDBY, standby source)
+        const safety::Mode mode = guard_->mode();
+        const sim::CommandLedger::Result arrival = ledger.OnCommand(
+            cmd.k, k, v.reject == safety::Reject::kNone, v.applied,
+            mode == safety::Mode::kActive || mode == safety::Mode::kDegraded, t_rx);
+        // Only an applied command switches the force (not a rejected one, nor one held by the
+        // guard: SAFE, STANDBY, or a standby's while the primary owns).
+        if (arrival.arrival != sim::CommandLedger::Arrival::kOnTime &&
+            arrival.arrival != sim::CommandLedger::Arrival::kLate) {
+          continue;
+        }
         const auto idx = static_cast<int>(std::clamp<std::int64_t>(
             (t_rx - tick) * kSubsteps / period_ns_, pos, kSubsteps));
         plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(idx - pos)], force, wind);
         pos = idx;
         force = guard_->Force(t_rx);
-        if (cmd.k == k) {
-          latency_us = static_cast<double>(t_rx - t_pub) * 1e-3;
+        if (arrival.arrival == sim::CommandLedger::Arrival::kOnTime) {
+          latency_us = arrival.latency_us;
           on_time = cmd;
         } else {
           counters_.late.fetch_add(1, std::memory_order_relaxed);
-          const double late_us =
-              static_cast<double>(t_rx - published_ns[cmd.k % published_ns.size()]) * 1e-3;
-          AddLatency(late_us);
-          if (recorder_) recorder_->AddLate(cmd.k, late_us);
+          AddLatency(arrival.latency_us);
+          if (recorder_) recorder_->AddLate(cmd.k, arrival.latency_us);
         }
       }
     }
@@ -454,10 +481,8 @@ void PlantService::RunRealtime() {
     }
   }
   // Commands of the last samples that never came are lost too.
-  const std::uint64_t tail = std::min<std::uint64_t>(steps_, answered.size());
-  for (std::uint64_t j = steps_ - tail; j < steps_; ++j) {
-    if (!answered[j % answered.size()]) counters_.lost.fetch_add(1, std::memory_order_relaxed);
-  }
+  ledger.Finish(std::min<std::uint64_t>(steps_, counters_.k.load() + 1));
+  counters_.lost.fetch_add(ledger.lost() - lost_seen, std::memory_order_relaxed);
 }
 
 int PlantService::Run() {

@@ -1,13 +1,13 @@
 #include "machine.hpp"
 
 #include <algorithm>
+#include <optional>
 
 namespace amdtdc::supervisor {
 namespace {
 
 using safety::Mode;
 
-bool StartsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
 
 // The actuator's own mode may lag a directive by a few periods; ignore a mismatch this long.
 constexpr std::int64_t kDirectiveGraceNs = 100'000'000;
@@ -15,25 +15,24 @@ constexpr std::int64_t kDirectiveGraceNs = 100'000'000;
 }  // namespace
 
 Severity SeverityOf(const std::string& code) {
-  if (code == "divergence" || code == "operator_safe") {
-    return Severity::kLatch;
-  }
-  if (code == "command_timeout" || code == "measurement_gap" || code == "measurement_stuck" ||
-      code == "controller_lost" || code == "sensor_lost" || code == "plant_lost" ||
-      code == "actuator_safe" || code == "plant_silent") {
-    return Severity::kSafe;
-  }
-  if (StartsWith(code, "measurement_") || StartsWith(code, "command_") ||
-      code == "force_saturated" || code == "wind_missing" || code == "wind_lost" ||
-      code == "primary_controller_lost") {
-    return Severity::kDegrade;
-  }
-  return Severity::kInfo;
+  const std::optional<safety::Alarm> a = safety::ParseAlarm(code);
+  return a ? safety::SeverityOf(*a) : Severity::kInfo;
 }
 
+namespace {
+
+/// Whether DEGRADED for this code directs the actuator (alarms.hpp: not for gaps).
+bool Directs(const std::string& code) {
+  const std::optional<safety::Alarm> a = safety::ParseAlarm(code);
+  return !a || safety::Info(*a).directs;
+}
+
+}  // namespace
+
 SupervisorMachine::SupervisorMachine(std::int64_t readmit_ns, Mode initial, std::string reason,
-                                     bool latched, std::int64_t now_ns)
+                                     bool latched, std::int64_t now_ns, std::int64_t release_ns)
     : readmit_ns_(readmit_ns),
+      release_ns_(release_ns),
       mode_(initial),
       reason_(std::move(reason)),
       latched_(latched),
@@ -83,7 +82,9 @@ std::optional<Decision> SupervisorMachine::OnAlarm(const std::string& code,
   if (mode_ == Mode::kStandby || s == Severity::kInfo) return std::nullopt;
   if (s == Severity::kDegrade) {
     if (mode_ != Mode::kActive) return std::nullopt;
-    return Go(Mode::kDegraded, code, detail, now_ns);
+    Decision d = Go(Mode::kDegraded, code, detail, now_ns);
+    d.direct = Directs(code);
+    return d;
   }
   if (mode_ == Mode::kSafe) return std::nullopt;
   return Go(Mode::kSafe, code, detail, now_ns);
@@ -157,11 +158,28 @@ std::optional<Decision> SupervisorMachine::Tick(const Health& h, std::int64_t no
         return Go(Mode::kDegraded, *worst, lost_reason(), now_ns);
       }
     }
-    // The actuator went SAFE by itself and its alarm did not reach us.
-    if (h.actuator == Mode::kSafe && now_ns - last_directive_ns_ > kDirectiveGraceNs) {
-      last_raised_["actuator_safe"] = now_ns;
-      return Go(Mode::kSafe, "actuator_safe", "the actuator went SAFE by itself", now_ns);
+    // The actuator went SAFE by itself (its own trip): DEGRADED while it may still ride
+    // through, SAFE once its release is over.
+    if (h.actuator != Mode::kSafe) {
+      actuator_safe_since_ns_ = -1;
+    } else if (now_ns - last_directive_ns_ > kDirectiveGraceNs) {
+      if (actuator_safe_since_ns_ < 0) actuator_safe_since_ns_ = now_ns;
+      if (now_ns - actuator_safe_since_ns_ >= release_ns_) {
+        last_raised_["actuator_safe"] = now_ns;
+        return Go(Mode::kSafe, "actuator_safe",
+                  "the actuator went SAFE by itself and stayed SAFE for its whole release",
+                  now_ns);
+      }
+      if (mode_ == Mode::kActive) {
+        Decision d = Go(Mode::kDegraded, "actuator_releasing",
+                        "the actuator went SAFE by itself: releasing, it may still ride through",
+                        now_ns);
+        d.direct = false;
+        return d;
+      }
     }
+  } else {
+    actuator_safe_since_ns_ = -1;
   }
   switch (mode_) {
     case Mode::kStandby:
@@ -177,7 +195,8 @@ std::optional<Decision> SupervisorMachine::Tick(const Health& h, std::int64_t no
       }
       return std::nullopt;
     case Mode::kDegraded:
-      if (Clean(now_ns, Severity::kDegrade)) {
+      // Not while the actuator's own release goes on: it either rides through or ends SAFE.
+      if (actuator_safe_since_ns_ < 0 && Clean(now_ns, Severity::kDegrade)) {
         return Go(Mode::kActive, "recovered",
                   "no alarm for the readmission interval: full control again", now_ns);
       }

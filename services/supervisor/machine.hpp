@@ -6,17 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "amdtdc/safety/alarms.hpp"
 #include "amdtdc/safety/modes.hpp"
 
 namespace amdtdc::supervisor {
 
-/// What an alarm code makes the supervisor do (docs/safety.md has the table).
-enum class Severity {
-  kInfo,     ///< recorded only
-  kDegrade,  ///< ACTIVE → DEGRADED; back to ACTIVE after readmit_s without it
-  kSafe,     ///< ACTIVE/DEGRADED → SAFE; back to ACTIVE after readmit_s without any alarm
-  kLatch,    ///< → SAFE and stays there until an operator resumes
-};
+using safety::Severity;
+/// The severity of a wire code, from the one table of libs/safety (alarms.hpp); a code
+/// outside the table is kInfo (the supervisor counts and reports it as unknown).
 Severity SeverityOf(const std::string& code);
 
 /// The supervisor's view of the services, refreshed by the caller before every Tick.
@@ -44,10 +41,13 @@ struct Decision {
 ///   ACTIVE ──degrade alarm──► DEGRADED;  ACTIVE/DEGRADED ──safe alarm──► SAFE
 ///   SAFE ──clean readmit_s, not latched, a controller alive──► ACTIVE
 ///   any ──operator safe / divergence──► SAFE (latched) ──operator resume, clean──► ACTIVE
+/// The actuator's own trip (no valid command for safety.hold_s) is first DEGRADED: it may
+/// still ride through (docs/safety.md). Only an actuator that stays SAFE for release_ns (its
+/// whole release) makes the supervisor SAFE (actuator_safe).
 class SupervisorMachine {
  public:
   SupervisorMachine(std::int64_t readmit_ns, safety::Mode initial, std::string reason,
-                    bool latched, std::int64_t now_ns);
+                    bool latched, std::int64_t now_ns, std::int64_t release_ns = 300'000'000);
 
   std::optional<Decision> OnAlarm(const std::string& code, const std::string& detail,
                                   std::int64_t now_ns);
@@ -69,6 +69,8 @@ class SupervisorMachine {
               std::int64_t now_ns);
 
   std::int64_t readmit_ns_;
+  std::int64_t release_ns_;
+  std::int64_t actuator_safe_since_ns_ = -1;  ///< the actuator seen SAFE by itself since then
   safety::Mode mode_;
   std::string reason_;
   bool latched_;

@@ -47,7 +47,7 @@ class Supervisor {
         events_(participant_, o.name, s.sim.dt_s),
         started_ns_(rt::MonotonicNs()),
         machine_(std::llround(s.safety.readmit_s * 1e9), Mode::kStandby, "starting", false,
-                 started_ns_) {
+                 started_ns_, std::llround(s.safety.release_s * 1e9)) {
     for (const char* name : kServices) tracked_[name];
   }
 
@@ -101,7 +101,7 @@ class Supervisor {
     const bool latched = plant.last.detail.rfind(kLatchedPrefix, 0) == 0;
     machine_ = supervisor::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), m,
                                              "taken up from the actuator after a supervisor start",
-                                             latched, rt::MonotonicNs());
+                                             latched, rt::MonotonicNs(), ReleaseNs());
     spdlog::warn("the loop is already running: taking up the actuator's mode {}{}",
                  safety::ModeName(m), latched ? " (latched)" : "");
     // Tell the record (launcher, recorder) once one of them has matched this new writer, as
@@ -170,6 +170,14 @@ class Supervisor {
         continue;
       }
       if (finished_ || e.source == o_.name || e.kind != transport::EventKind::kAlarm) continue;
+      if (!safety::ParseAlarm(e.code)) {
+        // Not in the alarm table (a mistyped code, another vendor's tool): counted and
+        // reported, never acted on as if it were harmless.
+        counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+        spdlog::warn("alarm '{}' from {} is not a known alarm code: ignored (see docs/safety.md)",
+                     e.code, e.source);
+        continue;
+      }
       Apply(machine_.OnAlarm(e.code, e.source + ": " + e.detail, now), now);
     }
   }
@@ -180,7 +188,7 @@ class Supervisor {
     finished_ = true;
     const Mode from = machine_.mode();
     machine_ = supervisor::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), Mode::kStandby,
-                                             "the loop finished", false, now);
+                                             "the loop finished", false, now, ReleaseNs());
     if (from != Mode::kStandby) {
       Apply(supervisor::Decision{from, Mode::kStandby, "loop_finished",
                                  "the plant ran its last step", false, false},
@@ -208,6 +216,8 @@ class Supervisor {
     }
     return h;
   }
+
+  std::int64_t ReleaseNs() const { return std::llround(safety_.release_s * 1e9); }
 
   double EstimatedTime(std::int64_t now) const {
     if (!have_output_) return 0.0;

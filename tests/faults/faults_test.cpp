@@ -27,6 +27,7 @@ struct Row {
 };
 
 constexpr double kLimitN = 150000.0;  // actuator.force_limit_n of the preset
+constexpr double kHoldS = 0.05;       // safety.hold_s, the default
 
 Row RunRow(const std::string& name, int domain_offset) {
   const fs::path dir = TempDir("faults_" + name);
@@ -47,16 +48,31 @@ void ExpectCampaignPass(const Row& r) {
   EXPECT_EQ(r.Get("non_finite_forces"), 0.0) << r.summary;
 }
 
-/// Killed or stopped controller: ramping within 10 ms of the last valid command, SAFE
-/// reported within 20 ms, response never more than 5 % worse than the uncontrolled twin's.
-void ExpectControllerLossBounds(const Row& r) {
+/// The actuator held the force through the gap and went SAFE within hold_s + 10 ms of the
+/// last valid command.
+void ExpectSafeAfterTheHold(const Row& r) {
   const double last = r.Get("last_valid_command_s");
   EXPECT_GE(r.Get("actuator_safe_at_s"), 0.0) << r.summary;
-  EXPECT_LE(r.Get("actuator_safe_at_s") - last, 0.010 + 1e-9) << r.summary;
-  EXPECT_LE(r.Get("supervisor_safe_at_s") - last, 0.020 + 1e-9) << r.summary;
-  EXPECT_GE(r.Get("supervisor_safe_at_s"), 0.0) << r.summary;
-  EXPECT_LE(r.Get("peak_disp_after_m"), 1.05 * r.Get("uncontrolled_disp_envelope_m"))
+  EXPECT_GE(r.Get("actuator_safe_at_s") - last, kHoldS - 0.002) << r.summary;  // it held
+  EXPECT_LE(r.Get("actuator_safe_at_s") - last, kHoldS + 0.010 + 1e-9) << r.summary;
+}
+
+/// Killed or stopped controller: SAFE after the hold, and a smooth release: the top floor
+/// within 1.4 × the uncontrolled envelope (a lost controller beats past 1.0 even without any
+/// release: tests/release_test.cpp).
+void ExpectControllerLossBounds(const Row& r) {
+  ExpectSafeAfterTheHold(r);
+  EXPECT_LE(r.Get("peak_accel_after_mps2"), 1.4 * r.Get("uncontrolled_envelope_mps2"))
       << r.summary;
+  EXPECT_EQ(r.Text("detected_by"), "plant:command_gap") << r.summary;
+}
+
+/// A short stall ridden through: the supervisor never went SAFE, and control held.
+void ExpectRiddenThrough(const Row& r) {
+  EXPECT_EQ(r.Get("safe_transitions"), 0.0) << r.summary;
+  EXPECT_NE(r.summary.find("\"stable\": true"), std::string::npos) << r.summary;
+  EXPECT_LE(r.Get("normalized_peak_accel"), 0.2) << r.summary;
+  EXPECT_EQ(r.Get("samples"), 21000.0) << r.summary;
 }
 
 void ExpectSensorBounds(const Row& r, double window_s, const std::string& mode) {
@@ -174,7 +190,64 @@ TEST(FaultCampaign, WindKilledThePlantHoldsAndSaysWhy) {
   const Row r = RunRow("wind-kill", 55);
   ExpectCampaignPass(r);
   EXPECT_EQ(r.Get("samples"), 21000.0) << r.summary;
-  EXPECT_NE(r.summary.find("wind"), std::string::npos) << r.summary;
+  const std::string by = r.Text("detected_by");
+  EXPECT_TRUE(by == "plant:wind_missing" || by == "supervisor:wind_lost") << r.summary;
+}
+
+TEST(FaultCampaign, ControllerStalled30msIsRiddenThrough) {
+  const Row r = RunRow("controller-stall-30ms", 56);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
+}
+
+TEST(FaultCampaign, PlantStalled30msIsRiddenThrough) {
+  const Row r = RunRow("plant-stall-30ms", 57);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
+}
+
+TEST(FaultCampaign, SensorStalled30msIsRiddenThrough) {
+  const Row r = RunRow("sensor-stall-30ms", 58);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
+}
+
+TEST(FaultCampaign, WindStalled30msIsRiddenThrough) {
+  const Row r = RunRow("wind-stall-30ms", 59);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
+}
+
+TEST(FaultCampaign, SupervisorStalled30msIsRiddenThrough) {
+  const Row r = RunRow("supervisor-stall-30ms", 60);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
+}
+
+TEST(FaultCampaign, PlantStalled500msGoesSafeAndComesBack) {
+  const Row r = RunRow("plant-stall-500ms", 61);
+  ExpectCampaignPass(r);
+  EXPECT_GE(r.Get("supervisor_safe_at_s"), 0.0) << r.summary;
+  EXPECT_GT(r.Get("recovered_at_s"), r.Get("injected_at_s")) << r.summary;
+}
+
+TEST(FaultCampaign, SensorStalled500msGoesSafeAfterTheHoldAndComesBack) {
+  const Row r = RunRow("sensor-stall-500ms", 62);
+  ExpectCampaignPass(r);
+  ExpectSafeAfterTheHold(r);
+  EXPECT_GT(r.Get("recovered_at_s"), r.Get("injected_at_s") + 0.5) << r.summary;
+}
+
+TEST(FaultCampaign, WindStalled500msIsRiddenThrough) {
+  const Row r = RunRow("wind-stall-500ms", 63);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
+}
+
+TEST(FaultCampaign, SupervisorStalled500msTheLoopRunsOn) {
+  const Row r = RunRow("supervisor-stall-500ms", 64);
+  ExpectCampaignPass(r);
+  ExpectRiddenThrough(r);
 }
 
 }  // namespace

@@ -21,9 +21,10 @@ std::string MessageOf(const std::string& text) {
 
 constexpr const char* kAllForms =
     "accepted forms: controller:kill@T, controller:stop@T+D, controller:restart@T, "
-    "sensor:dropout@T+D, sensor:stuck@T+D, sensor:nan@T, sensor:spike[=X]@T, "
+    "sensor:dropout@T+D, sensor:stuck@T+D, sensor:nan@T, sensor:spike[=X]@T, sensor:stop@T+D, "
     "command:delay=Xms@T+D, command:drop=P%@T+D, command:corrupt@T[+D], plant:kill@T, "
-    "supervisor:kill@T, supervisor:restart@T, wind:kill@T (T, D in simulated seconds, T >= 0, "
+    "plant:stop@T+D, supervisor:kill@T, supervisor:restart@T, supervisor:stop@T+D, wind:kill@T, "
+    "wind:stop@T+D (T, D in simulated seconds, T >= 0, "
     "D > 0; spike X in m/s², default 10)";
 
 struct Accepted {
@@ -56,6 +57,10 @@ TEST(ParseFaultSpec, AcceptsEveryForm) {
       {"supervisor:kill@3", Target::kSupervisor, Kind::kKill, 3, 0, 0, true},
       {"supervisor:restart@3", Target::kSupervisor, Kind::kRestart, 3, 0, 0, true},
       {"wind:kill@2", Target::kWind, Kind::kKill, 2, 0, 0, true},
+      {"wind:stop@2+0.5", Target::kWind, Kind::kStop, 2, 0.5, 0, true},
+      {"plant:stop@2+0.03", Target::kPlant, Kind::kStop, 2, 0.03, 0, true},
+      {"sensor:stop@2+0.03", Target::kSensor, Kind::kStop, 2, 0.03, 0, true},
+      {"supervisor:stop@2+0.5", Target::kSupervisor, Kind::kStop, 2, 0.5, 0, true},
       {"sensor:nan@1e+1", Target::kSensor, Kind::kNan, 10, 0, 0, false},  // exponent, not +D
       {"sensor:stuck@1e+1+2e-1", Target::kSensor, Kind::kStuck, 10, 0.2, 0, false},
   };
@@ -102,7 +107,7 @@ TEST(ParseFaultSpec, RejectsAMalformedSpecListingEveryForm) {
 TEST(ParseFaultSpec, RejectsAKindTheTargetDoesNotHaveListingItsForms) {
   EXPECT_EQ(MessageOf("sensor:kill@5"),
             "--fault 'sensor:kill@5': sensor has no fault 'kill'; it accepts sensor:dropout@T+D, "
-            "sensor:stuck@T+D, sensor:nan@T, sensor:spike[=X]@T");
+            "sensor:stuck@T+D, sensor:nan@T, sensor:spike[=X]@T, sensor:stop@T+D");
   EXPECT_EQ(MessageOf("controller:drop=10%@5+2"),
             "--fault 'controller:drop=10%@5+2': controller has no fault 'drop'; it accepts "
             "controller:kill@T, controller:stop@T+D, controller:restart@T");
@@ -110,12 +115,14 @@ TEST(ParseFaultSpec, RejectsAKindTheTargetDoesNotHaveListingItsForms) {
             "--fault 'command:@5': command has no fault ''; it accepts command:delay=Xms@T+D, "
             "command:drop=P%@T+D, command:corrupt@T[+D]");
   EXPECT_EQ(MessageOf("plant:restart@5"),
-            "--fault 'plant:restart@5': plant has no fault 'restart'; it accepts plant:kill@T");
-  EXPECT_EQ(MessageOf("supervisor:stop@5+1"),
-            "--fault 'supervisor:stop@5+1': supervisor has no fault 'stop'; it accepts "
-            "supervisor:kill@T, supervisor:restart@T");
-  EXPECT_EQ(MessageOf("wind:stop@5+1"),
-            "--fault 'wind:stop@5+1': wind has no fault 'stop'; it accepts wind:kill@T");
+            "--fault 'plant:restart@5': plant has no fault 'restart'; it accepts plant:kill@T, "
+            "plant:stop@T+D");
+  EXPECT_EQ(MessageOf("supervisor:dropout@5+1"),
+            "--fault 'supervisor:dropout@5+1': supervisor has no fault 'dropout'; it accepts "
+            "supervisor:kill@T, supervisor:restart@T, supervisor:stop@T+D");
+  EXPECT_EQ(MessageOf("wind:restart@5"),
+            "--fault 'wind:restart@5': wind has no fault 'restart'; it accepts wind:kill@T, "
+            "wind:stop@T+D");
 }
 
 TEST(ParseFaultSpec, RejectsAMissingTime) {

@@ -47,9 +47,10 @@ const std::vector<KeyInfo>& KnownKeys() {
       {"controller.ref_damping", "reference model damping ratio (1.0)"},
       {"controller.tde", "aligned (force acting at the sample, default) or paper (own command)"},
       {"actuator.force_limit_n", "actuator force limit, N (.inf: none)"},
-      {"safety.command_timeout_s", "actuator goes SAFE by itself after no valid command this long, s (0.005)"},
-      {"safety.ramp_s", "SAFE: the force ramps to zero over this, s (0.05)"},
-      {"safety.blend_s", "re-engaging: blend from the held force to the commands over this, s (0.05)"},
+      {"safety.command_timeout_s", "actuator: no valid command this long is a gap: it holds the last force and alarms, s (0.005)"},
+      {"safety.hold_s", "no valid command (actuator) or measurement (controller) this long → SAFE, s (0.05)"},
+      {"safety.release_s", "SAFE: the force is released to zero along a raised cosine over this, s (0.3)"},
+      {"safety.blend_s", "re-engaging or riding through: blend from the applied force to the commands over this, s (0.05)"},
       {"safety.degraded_force_fraction", "DEGRADED force limit as a fraction of actuator.force_limit_n (0.5)"},
       {"safety.reject_factor", "commands beyond this × the force limit are rejected, not clamped (2)"},
       {"safety.takeover_s", "hot standby's commands are used after the primary is silent this long, s (0.003)"},
@@ -116,7 +117,8 @@ std::string Scenario::Describe() const {
   o << "  tde: " << (controller.tde == control::TdeMode::kPaper ? "paper" : "aligned") << "\n";
   o << "actuator:\n  force_limit_n: " << Num(actuator.force_limit_n) << "\n";
   o << "safety:\n  command_timeout_s: " << Num(safety.command_timeout_s)
-    << "\n  ramp_s: " << Num(safety.ramp_s) << "\n  blend_s: " << Num(safety.blend_s)
+    << "\n  hold_s: " << Num(safety.hold_s) << "\n  release_s: " << Num(safety.release_s)
+    << "\n  blend_s: " << Num(safety.blend_s)
     << "\n  degraded_force_fraction: " << Num(safety.degraded_force_fraction)
     << "\n  reject_factor: " << Num(safety.reject_factor)
     << "\n  takeover_s: " << Num(safety.takeover_s) << "\n  readmit_s: " << Num(safety.readmit_s)

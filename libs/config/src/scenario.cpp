@@ -415,7 +415,8 @@ void ReadSafety(const Reader& r, SafetyConfig& c) {
     const char* unit;
   };
   const Pos positives[] = {{"safety.command_timeout_s", &c.command_timeout_s, "s"},
-                           {"safety.ramp_s", &c.ramp_s, "s"},
+                           {"safety.hold_s", &c.hold_s, "s"},
+                           {"safety.release_s", &c.release_s, "s"},
                            {"safety.blend_s", &c.blend_s, "s"},
                            {"safety.takeover_s", &c.takeover_s, "s"},
                            {"safety.readmit_s", &c.readmit_s, "s"},
@@ -445,6 +446,23 @@ void ReadSafety(const Reader& r, SafetyConfig& c) {
     }
   }
   c.stuck_samples = static_cast<int>(r.Integer("safety.stuck_samples", c.stuck_samples, 2, "samples"));
+  // Cross-field rules of the tiers, checked here so that a service never starts with them.
+  auto order = [&](const char* key, double v, const char* other, double w, const char* fix) {
+    Fail(r.Where(r.Has(key) ? key : other), std::string(key) + " = " + Num(v) + " s must be " +
+                                                fix + " " + other + " = " + Num(w) + " s");
+  };
+  if (!(c.takeover_s < c.command_timeout_s)) {
+    order("safety.takeover_s", c.takeover_s, "safety.command_timeout_s", c.command_timeout_s,
+          "below (a hot standby takes over before the actuator reports a gap)");
+  }
+  if (!(c.hold_s >= c.command_timeout_s)) {
+    order("safety.hold_s", c.hold_s, "safety.command_timeout_s", c.command_timeout_s,
+          "at least (the hold follows the gap)");
+  }
+  if (!(c.hold_s >= c.measurement_gap_s)) {
+    order("safety.hold_s", c.hold_s, "safety.measurement_gap_s", c.measurement_gap_s,
+          "at least (the hold follows the gap)");
+  }
 }
 
 }  // namespace

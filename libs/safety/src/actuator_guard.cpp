@@ -12,6 +12,15 @@ namespace {
 
 bool Engaged(Mode m) { return m == Mode::kActive || m == Mode::kDegraded; }
 
+constexpr double kPi = 3.14159265358979323846;
+
+/// Raised-cosine weight rising from 0 at x <= 0 to 1 at x >= 1, with zero slope at both ends.
+double Smooth(double x) {
+  if (x <= 0.0) return 0.0;
+  if (x >= 1.0) return 1.0;
+  return 0.5 * (1.0 - std::cos(kPi * x));
+}
+
 bool IsMode(Mode m) {
   return m == Mode::kStandby || m == Mode::kActive || m == Mode::kDegraded || m == Mode::kSafe;
 }
@@ -35,13 +44,14 @@ void Validate(const GuardParams& p) {
   if (!std::isfinite(p.reject_factor) || !(p.reject_factor >= 1.0)) {
     Fail("reject_factor", p.reject_factor, "a finite number >= 1");
   }
-  if (p.timeout_ns <= 0) Fail("timeout_ns", p.timeout_ns, "> 0");
-  if (p.ramp_ns <= 0) Fail("ramp_ns", p.ramp_ns, "> 0");
+  if (p.gap_ns <= 0) Fail("gap_ns", p.gap_ns, "> 0");
+  if (p.hold_ns < p.gap_ns) Fail("hold_ns", p.hold_ns, ">= gap_ns (the hold tier follows the gap)");
+  if (p.release_ns <= 0) Fail("release_ns", p.release_ns, "> 0");
   if (p.blend_ns <= 0) Fail("blend_ns", p.blend_ns, "> 0");
   if (p.takeover_ns <= 0) Fail("takeover_ns", p.takeover_ns, "> 0");
-  if (p.takeover_ns >= p.timeout_ns) {
+  if (p.takeover_ns >= p.gap_ns) {
     Fail("takeover_ns", p.takeover_ns,
-         "< timeout_ns (a standby must take over before the watchdog trips)");
+         "< gap_ns (a standby must take over before the watchdog reports a gap)");
   }
 }
 
@@ -78,7 +88,7 @@ ActuatorGuard::ActuatorGuard(const GuardParams& p, Mode initial, std::int64_t no
                                 std::to_string(static_cast<int>(initial)) +
                                 " must be STANDBY, ACTIVE, DEGRADED or SAFE");
   }
-  slew_n_per_ns_ = p.force_limit_n / static_cast<double>(p.ramp_ns);
+  slew_n_per_ns_ = p.force_limit_n / static_cast<double>(p.blend_ns);
   limit_from_n_ = limit_target_n_ = Engaged(initial) ? ModeLimit(initial) : p.force_limit_n;
   mode_ = initial == Mode::kSafe ? Mode::kSafe : Mode::kStandby;
   if (Engaged(initial)) {
@@ -109,11 +119,10 @@ ActuatorGuard::Output ActuatorGuard::Evaluate(std::int64_t now_ns) const {
   if (Engaged(mode_)) {
     const double cmd = std::clamp(command_n_, -lim, lim);
     clamped = std::abs(command_n_) > lim;
-    const double w = std::clamp(elapsed / static_cast<double>(p_.blend_ns), 0.0, 1.0);
+    const double w = Smooth(elapsed / static_cast<double>(p_.blend_ns));
     f = held_n_ + w * (cmd - held_n_);
   } else {
-    const double w = std::clamp(1.0 - elapsed / static_cast<double>(p_.ramp_ns), 0.0, 1.0);
-    f = held_n_ * w;
+    f = held_n_ * (1.0 - Smooth(elapsed / static_cast<double>(p_.release_ns)));
   }
   // Belt and braces: the inputs are validated, but the output contract is unconditional.
   if (!std::isfinite(f)) f = 0.0;
@@ -134,7 +143,9 @@ void ActuatorGuard::Engage(Mode m, std::int64_t now_ns) {
   }
   held_n_ = Evaluate(now_ns).force_n;
   transition_ns_ = now_ns;
-  command_n_ = 0.0;
+  command_n_ = held_n_;
+  local_trip_ = false;
+  holding_ = false;
   watchdog_ref_ns_ = now_ns;
   owner_ref_ns_ = now_ns;
   SetLimitTarget(ModeLimit(m), now_ns);
@@ -142,6 +153,8 @@ void ActuatorGuard::Engage(Mode m, std::int64_t now_ns) {
 }
 
 void ActuatorGuard::Disengage(Mode m, std::int64_t now_ns) {
+  local_trip_ = false;
+  holding_ = false;
   if (Engaged(mode_)) {
     held_n_ = Evaluate(now_ns).force_n;
     transition_ns_ = now_ns;
@@ -153,11 +166,25 @@ void ActuatorGuard::Disengage(Mode m, std::int64_t now_ns) {
 }
 
 void ActuatorGuard::Tick(std::int64_t now_ns) {
-  if (Engaged(mode_) && now_ns - watchdog_ref_ns_ >= p_.timeout_ns) {
+  if (!Engaged(mode_)) return;
+  const std::int64_t silent = now_ns - watchdog_ref_ns_;
+  if (silent >= p_.gap_ns && !holding_) {
+    holding_ = true;
+    gap_pending_ = true;
+    ++gaps_;
+  }
+  if (silent >= p_.hold_ns) {
+    const Mode before = mode_;
     Disengage(Mode::kSafe, now_ns);
+    local_trip_ = true;
+    mode_before_trip_ = before;
     tripped_at_ns_ = now_ns;
     trip_pending_ = true;
   }
+}
+
+bool ActuatorGuard::can_ride_through(std::int64_t now_ns) const {
+  return mode_ == Mode::kSafe && local_trip_ && now_ns - transition_ns_ < p_.release_ns;
 }
 
 Verdict ActuatorGuard::Rejected(Reject r) {
@@ -177,6 +204,14 @@ Verdict ActuatorGuard::OnCommand(const GuardCommand& c, std::uint64_t current_k,
     return Rejected(Reject::kStale);
   }
 
+  // A command back from the owner while a local trip's force is still being released: blend
+  // back to it rather than finish the release (the ride-through).
+  if (c.source == owner_ && can_ride_through(now_ns) &&
+      (!has_applied_ || c.k > last_applied_k_)) {
+    Engage(mode_before_trip_, now_ns);
+    ride_pending_ = true;
+    ++ride_throughs_;
+  }
   const bool engaged = Engaged(mode_);
   bool take_over = false;
   bool ignore = false;
@@ -198,6 +233,7 @@ Verdict ActuatorGuard::OnCommand(const GuardCommand& c, std::uint64_t current_k,
   owner_ = c.source;
   owner_ref_ns_ = now_ns;
   watchdog_ref_ns_ = now_ns;
+  holding_ = false;
   command_n_ = c.force_n;
   last_applied_k_ = c.k;
   has_applied_ = true;
@@ -220,6 +256,19 @@ bool ActuatorGuard::Check(std::int64_t now_ns) noexcept {
   const bool tripped = trip_pending_;
   trip_pending_ = false;
   return tripped;
+}
+
+bool ActuatorGuard::GapBegan(std::int64_t now_ns) noexcept {
+  Tick(now_ns);
+  const bool began = gap_pending_;
+  gap_pending_ = false;
+  return began;
+}
+
+bool ActuatorGuard::RodeThrough() noexcept {
+  const bool rode = ride_pending_;
+  ride_pending_ = false;
+  return rode;
 }
 
 void ActuatorGuard::Direct(Mode m, std::int64_t now_ns) noexcept {

@@ -37,6 +37,7 @@ void Validate(const MonitorParams& p) {
   RequirePositive("spike_mps2", p.spike_mps2);
   if (p.stuck_samples < 2) Fail("stuck_samples", p.stuck_samples, ">= 2");
   if (p.gap_ns <= 0) Fail("gap_ns", p.gap_ns, "> 0");
+  if (p.hold_ns < p.gap_ns) Fail("hold_ns", p.hold_ns, ">= gap_ns (the hold follows the gap)");
   if (p.readmit_ns < 0) Fail("readmit_ns", p.readmit_ns, ">= 0");
 }
 
@@ -88,19 +89,32 @@ SampleFault MeasurementMonitor::Classify(const SampleIn& s) const {
   return SampleFault::kNone;
 }
 
-void MeasurementMonitor::RaiseGap(std::int64_t now_ns) {
+void MeasurementMonitor::RaiseGap() {
   in_gap_ = true;
   ++counts_[static_cast<std::size_t>(SampleFault::kGap)];
-  last_fault_ns_ = now_ns;
+}
+
+bool MeasurementMonitor::CheckLost(std::int64_t now_ns) noexcept {
+  CheckGap(now_ns);
+  if (!in_gap_ || lost_ || now_ns - last_arrival_ns_ < p_.hold_ns) return false;
+  lost_ = true;
+  ++losses_;
+  return true;
 }
 
 SampleVerdict MeasurementMonitor::Check(const SampleIn& s, std::int64_t now_ns) noexcept {
-  if (seen_ && !in_gap_ && now_ns - last_arrival_ns_ >= p_.gap_ns) RaiseGap(now_ns);
+  if (seen_ && !in_gap_ && now_ns - last_arrival_ns_ >= p_.gap_ns) RaiseGap();
   if (in_gap_) {
-    // The gap lasted until this arrival; readmission counts from here.
+    if (!lost_ && now_ns - last_arrival_ns_ >= p_.hold_ns) {
+      lost_ = true;
+      ++losses_;
+    }
+    // A lost stream is a fault: readmission counts from the sample that ended it. A shorter
+    // gap is ridden through.
+    if (lost_) last_fault_ns_ = now_ns;
     in_gap_ = false;
-    last_fault_ns_ = now_ns;
   }
+  lost_ = false;
 
   const bool same = seen_ && SameValues(s);
   identical_run_ = same ? std::min(identical_run_ + 1, p_.stuck_samples) : 1;
@@ -124,7 +138,7 @@ SampleVerdict MeasurementMonitor::Check(const SampleIn& s, std::int64_t now_ns) 
 
 bool MeasurementMonitor::CheckGap(std::int64_t now_ns) noexcept {
   if (!seen_ || in_gap_ || now_ns - last_arrival_ns_ < p_.gap_ns) return false;
-  RaiseGap(now_ns);
+  RaiseGap();
   return true;
 }
 

@@ -30,6 +30,25 @@ GuardParams Params() {
   return p;
 }
 
+// The defaults, spelled out: the tests below are written against them.
+constexpr std::int64_t kGap = 5 * kMs;
+constexpr std::int64_t kHold = 50 * kMs;
+constexpr std::int64_t kRelease = 300 * kMs;
+constexpr std::int64_t kBlend = 50 * kMs;
+
+/// The documented release: f_s (1 + cos(π τ / release)) / 2, then 0 (computed independently
+/// of the guard's own arithmetic).
+double Release(double f_s, std::int64_t tau_ns) {
+  if (tau_ns >= kRelease) return 0.0;
+  return f_s * 0.5 * (1.0 + std::cos(M_PI * static_cast<double>(tau_ns) / kRelease));
+}
+
+/// The documented blend from `from` to `to`, τ after engaging.
+double Blend(double from, double to, std::int64_t tau_ns) {
+  const double x = std::min(1.0, static_cast<double>(tau_ns) / kBlend);
+  return from + 0.5 * (1.0 - std::cos(M_PI * x)) * (to - from);
+}
+
 GuardCommand Cmd(std::uint64_t k, double force_n, std::uint8_t source = 0) {
   return {.k = k, .force_n = force_n, .source = source};
 }
@@ -45,6 +64,7 @@ struct Plant {
     if (cmd) last = guard.OnCommand(Cmd(k, *cmd, source), k, t);
     const double f = guard.Force(t);
     guard.EndPeriod();
+    if (guard.GapBegan(t)) ++gaps;
     if (guard.Check(t)) ++trips;
     return f;
   }
@@ -61,6 +81,7 @@ struct Plant {
   std::uint64_t k = 0;
   Verdict last;
   int trips = 0;
+  int gaps = 0;
 };
 
 /// A plant in ACTIVE with the engagement blend finished, applying `force_n`.
@@ -113,12 +134,13 @@ TEST(GuardParams, ErrorsNameTheFieldValueAndRange) {
       {[](GuardParams& q) { q.reject_factor = 0.5; },
        "reject_factor = 0.5 must be a finite number >= 1"},
       {[](GuardParams& q) { q.reject_factor = kInf; }, "reject_factor"},
-      {[](GuardParams& q) { q.timeout_ns = 0; }, "timeout_ns = 0 must be > 0"},
-      {[](GuardParams& q) { q.ramp_ns = -1; }, "ramp_ns = -1 must be > 0"},
+      {[](GuardParams& q) { q.gap_ns = 0; }, "gap_ns = 0 must be > 0"},
+      {[](GuardParams& q) { q.hold_ns = q.gap_ns - 1; }, "hold_ns = 4999999 must be >= gap_ns"},
+      {[](GuardParams& q) { q.release_ns = -1; }, "release_ns = -1 must be > 0"},
       {[](GuardParams& q) { q.blend_ns = 0; }, "blend_ns = 0 must be > 0"},
       {[](GuardParams& q) { q.takeover_ns = 0; }, "takeover_ns = 0 must be > 0"},
-      {[](GuardParams& q) { q.takeover_ns = q.timeout_ns; },
-       "takeover_ns = 5000000 must be < timeout_ns"},
+      {[](GuardParams& q) { q.takeover_ns = q.gap_ns; },
+       "takeover_ns = 5000000 must be < gap_ns"},
   };
   for (const Case& c : cases) {
     GuardParams q = Params();
@@ -148,77 +170,143 @@ TEST(RejectName, NamesEveryReason) {
   EXPECT_STREQ(RejectName(Reject::kCount), "unknown");
 }
 
-// ---------------------------------------------------------------- watchdog
+// ---------------------------------------------------------------- watchdog tiers
 
-TEST(ActuatorGuard, WatchdogTripsExactlyAtTimeoutAndNotBefore) {
+TEST(ActuatorGuard, GapHoldsTheLastForceAndTripsOnlyAtTheHoldTime) {
   ActuatorGuard g(Params(), Mode::kActive, 0);
   ASSERT_TRUE(g.OnCommand(Cmd(0, 100.0), 0, 0).applied);
-  EXPECT_FALSE(g.Check(5 * kMs - 1));
+  EXPECT_FALSE(g.GapBegan(kGap - 1));
+  EXPECT_FALSE(g.holding());
+  EXPECT_TRUE(g.GapBegan(kGap));
+  EXPECT_TRUE(g.holding());
+  EXPECT_FALSE(g.GapBegan(kGap + kMs));  // reported once
+  EXPECT_EQ(g.gaps(), 1u);
+  EXPECT_EQ(g.Force(kGap), 100.0);
+  EXPECT_EQ(g.Force(kHold - 1), 100.0);  // the hold tier: the force stays
+  EXPECT_FALSE(g.Check(kHold - 1));
   EXPECT_EQ(g.mode(), Mode::kActive);
   EXPECT_EQ(g.tripped_at_ns(), -1);
-  EXPECT_TRUE(g.Check(5 * kMs));
+  EXPECT_TRUE(g.Check(kHold));
   EXPECT_EQ(g.mode(), Mode::kSafe);
-  EXPECT_EQ(g.tripped_at_ns(), 5 * kMs);
-  EXPECT_FALSE(g.Check(5 * kMs));
+  EXPECT_EQ(g.tripped_at_ns(), kHold);
+  EXPECT_FALSE(g.holding());
+  EXPECT_FALSE(g.Check(kHold));
   EXPECT_FALSE(g.Check(1000 * kMs));
+  EXPECT_EQ(g.gaps(), 1u);
 }
 
 TEST(ActuatorGuard, WatchdogCountsFromTheLastAppliedCommandInTheLoop) {
   Plant p(Mode::kActive);
   p.Run(20, 100.0);  // last command at 20 ms
-  for (int i = 1; i <= 4; ++i) p.Step();
+  for (int i = 1; i <= 49; ++i) EXPECT_EQ(p.Step(), 100.0) << "i = " << i;
   EXPECT_EQ(p.trips, 0);
+  EXPECT_EQ(p.gaps, 1);
   EXPECT_EQ(p.guard.mode(), Mode::kActive);
-  p.Step();  // 25 ms
+  p.Step();  // 70 ms
   EXPECT_EQ(p.trips, 1);
-  EXPECT_EQ(p.guard.tripped_at_ns(), 25 * kMs);
-  for (int i = 0; i < 100; ++i) p.Step();
+  EXPECT_EQ(p.guard.tripped_at_ns(), 70 * kMs);
+  for (int i = 0; i < 1000; ++i) p.Step();
   EXPECT_EQ(p.trips, 1);
+  EXPECT_EQ(p.gaps, 1);
 }
 
 TEST(ActuatorGuard, WatchdogCountsFromEngagement) {
   ActuatorGuard g(Params(), Mode::kStandby, 0);
   EXPECT_FALSE(g.Check(1000 * kMs));  // no watchdog in STANDBY
+  EXPECT_FALSE(g.GapBegan(1000 * kMs));
   g.Direct(Mode::kActive, 100 * kMs);
-  EXPECT_FALSE(g.Check(105 * kMs - 1));
-  EXPECT_TRUE(g.Check(105 * kMs));
-  EXPECT_EQ(g.tripped_at_ns(), 105 * kMs);
+  EXPECT_FALSE(g.GapBegan(100 * kMs + kGap - 1));
+  EXPECT_TRUE(g.GapBegan(100 * kMs + kGap));
+  EXPECT_FALSE(g.Check(100 * kMs + kHold - 1));
+  EXPECT_TRUE(g.Check(100 * kMs + kHold));
+  EXPECT_EQ(g.tripped_at_ns(), 100 * kMs + kHold);
 }
 
 TEST(ActuatorGuard, WatchdogAppliesInDegraded) {
   ActuatorGuard g(Params(), Mode::kDegraded, 0);
-  EXPECT_FALSE(g.Check(5 * kMs - 1));
-  EXPECT_TRUE(g.Check(5 * kMs));
+  EXPECT_TRUE(g.GapBegan(kGap));
+  EXPECT_EQ(g.mode(), Mode::kDegraded);
+  EXPECT_FALSE(g.Check(kHold - 1));
+  EXPECT_TRUE(g.Check(kHold));
   EXPECT_EQ(g.mode(), Mode::kSafe);
 }
 
-TEST(ActuatorGuard, LateCommandDoesNotReviveATimedOutGuard) {
+TEST(ActuatorGuard, ACommandInTheHoldEndsTheGapAndRestartsTheWatchdog) {
   ActuatorGuard g(Params(), Mode::kActive, 0);
   ASSERT_TRUE(g.OnCommand(Cmd(0, 100.0), 0, 0).applied);
-  const Verdict v = g.OnCommand(Cmd(5, 100.0), 5, 5 * kMs);
+  ASSERT_TRUE(g.GapBegan(kGap));
+  ASSERT_TRUE(g.OnCommand(Cmd(30, -200.0), 30, 30 * kMs).applied);
+  EXPECT_FALSE(g.holding());
+  EXPECT_EQ(g.Force(30 * kMs), -200.0);
+  EXPECT_FALSE(g.Check(30 * kMs + kHold - 1));
+  EXPECT_TRUE(g.GapBegan(30 * kMs + kGap));  // a new gap, counted again
+  EXPECT_EQ(g.gaps(), 2u);
+  EXPECT_TRUE(g.Check(30 * kMs + kHold));
+}
+
+TEST(ActuatorGuard, RepeatedGapsShorterThanTheHoldNeverTrip) {
+  // A host that stalls the loop for 40 ms again and again: every gap is held, none trips.
+  Plant p = SteadyActive(300.0);
+  for (int episode = 0; episode < 100; ++episode) {
+    for (int i = 0; i < 39; ++i) EXPECT_EQ(p.Step(), 300.0);
+    EXPECT_EQ(p.Step(300.0), 300.0);
+  }
+  EXPECT_EQ(p.trips, 0);
+  EXPECT_EQ(p.gaps, 100);
+  EXPECT_EQ(p.guard.mode(), Mode::kActive);
+}
+
+TEST(ActuatorGuard, HoldEqualToGapTripsAtOnce) {
+  GuardParams q = Params();
+  q.hold_ns = q.gap_ns;  // no hold tier
+  ActuatorGuard g(q, Mode::kActive, 0);
+  EXPECT_TRUE(g.Check(kGap));
+  EXPECT_TRUE(g.GapBegan(kGap));
+  EXPECT_EQ(g.mode(), Mode::kSafe);
+}
+
+TEST(ActuatorGuard, LateCommandDoesNotReviveAGuardWhoseReleaseHasEnded) {
+  ActuatorGuard g(Params(), Mode::kActive, 0);
+  ASSERT_TRUE(g.OnCommand(Cmd(0, 100.0), 0, 0).applied);
+  g.Force(kHold);  // the trip, detected here
+  const std::int64_t t = kHold + kRelease;
+  const Verdict v = g.OnCommand(Cmd(t / kMs, 100.0), t / kMs, t);
   EXPECT_FALSE(v.applied);
   EXPECT_EQ(v.reject, Reject::kNone);
   EXPECT_EQ(g.mode(), Mode::kSafe);
-  EXPECT_EQ(g.last_valid_ns(), 5 * kMs);
-  EXPECT_TRUE(g.Check(5 * kMs));  // the trip detected by OnCommand is still reported once
-  EXPECT_FALSE(g.Check(6 * kMs));
+  EXPECT_EQ(g.last_valid_ns(), t);
+  EXPECT_FALSE(g.RodeThrough());
+  EXPECT_TRUE(g.Check(t));  // the trip detected by Force is still reported once
+  EXPECT_FALSE(g.Check(t + kMs));
 }
 
-TEST(ActuatorGuard, CommandJustBeforeTimeoutKeepsItAlive) {
+TEST(ActuatorGuard, ATripDetectedLateStartsItsReleaseWhenDetected) {
+  // The host stalled the loop for 600 ms: the silence is judged at the wake-up, and the held
+  // force is released from then on, never dropped at once.
   ActuatorGuard g(Params(), Mode::kActive, 0);
   ASSERT_TRUE(g.OnCommand(Cmd(0, 100.0), 0, 0).applied);
-  ASSERT_TRUE(g.OnCommand(Cmd(4, 100.0), 4, 5 * kMs - 1).applied);
-  EXPECT_FALSE(g.Check(10 * kMs - 2));
-  EXPECT_TRUE(g.Check(10 * kMs - 1));
+  const std::int64_t wake = 600 * kMs;
+  EXPECT_EQ(g.Force(wake), 100.0);
+  EXPECT_EQ(g.mode(), Mode::kSafe);
+  EXPECT_EQ(g.tripped_at_ns(), wake);
+  EXPECT_NEAR(g.Force(wake + kRelease / 2), 50.0, kTol);
+}
+
+TEST(ActuatorGuard, CommandJustBeforeTheHoldTimeKeepsItAlive) {
+  ActuatorGuard g(Params(), Mode::kActive, 0);
+  ASSERT_TRUE(g.OnCommand(Cmd(0, 100.0), 0, 0).applied);
+  ASSERT_TRUE(g.OnCommand(Cmd(49, 100.0), 49, kHold - 1).applied);
+  EXPECT_FALSE(g.Check(2 * kHold - 2));
+  EXPECT_TRUE(g.Check(2 * kHold - 1));
 }
 
 TEST(ActuatorGuard, TripIsReportedOnceEvenIfForceDetectedIt) {
   ActuatorGuard g(Params(), Mode::kActive, 0);
-  g.Force(7 * kMs);
+  g.Force(kHold + 2 * kMs);
   EXPECT_EQ(g.mode(), Mode::kSafe);
-  EXPECT_EQ(g.tripped_at_ns(), 7 * kMs);
-  EXPECT_TRUE(g.Check(8 * kMs));
-  EXPECT_FALSE(g.Check(9 * kMs));
+  EXPECT_EQ(g.tripped_at_ns(), kHold + 2 * kMs);
+  EXPECT_TRUE(g.Check(kHold + 3 * kMs));
+  EXPECT_FALSE(g.Check(kHold + 4 * kMs));
 }
 
 TEST(ActuatorGuard, DirectedSafeIsNotALocalTrip) {
@@ -227,69 +315,188 @@ TEST(ActuatorGuard, DirectedSafeIsNotALocalTrip) {
   EXPECT_EQ(p.guard.mode(), Mode::kSafe);
   EXPECT_FALSE(p.guard.Check(p.t + kMs));
   EXPECT_EQ(p.guard.tripped_at_ns(), -1);
+  EXPECT_FALSE(p.guard.can_ride_through(p.t + kMs));
 }
 
 TEST(ActuatorGuard, DirectiveReengagesAfterALocalTrip) {
   Plant p = SteadyActive(100.0);
-  for (int i = 0; i < 5; ++i) p.Step();
+  for (int i = 0; i < 50; ++i) p.Step();
   ASSERT_EQ(p.trips, 1);
   p.guard.Direct(Mode::kActive, p.t + kMs);
   EXPECT_EQ(p.guard.mode(), Mode::kActive);
   EXPECT_EQ(p.guard.tripped_at_ns(), p.t);  // unchanged: the time of the last trip
 }
 
-// ---------------------------------------------------------------- ramp and blend
+// ---------------------------------------------------------------- ride-through
 
-TEST(ActuatorGuard, LocalTripRampsLinearlyToZeroOverRampTime) {
+/// SteadyActive(force) left silent until it trips; returns the plant at the trip.
+Plant Tripped(double force_n, Mode m = Mode::kActive) {
+  Plant p = SteadyActive(force_n);
+  if (m != Mode::kActive) {
+    p.guard.Direct(m, p.t);
+    p.Run(600, force_n);
+  }
+  while (p.trips == 0) p.Step();
+  return p;
+}
+
+TEST(ActuatorGuard, CommandsReturningDuringTheReleaseRideThroughBumplessly) {
+  Plant p = Tripped(600.0);
+  const std::int64_t t_s = p.t;
+  for (int i = 1; i <= 100; ++i) EXPECT_NEAR(p.Step(), Release(600.0, i * kMs), kTol);
+  ASSERT_TRUE(p.guard.can_ride_through(p.t));
+  const double from = Release(600.0, 101 * kMs);  // the force when the command arrives
+  const double f = p.Step(200.0);  // commands are back
+  EXPECT_TRUE(p.last.applied);
+  EXPECT_EQ(p.guard.mode(), Mode::kActive);
+  EXPECT_TRUE(p.guard.RodeThrough());
+  EXPECT_FALSE(p.guard.RodeThrough());  // reported once
+  EXPECT_EQ(p.guard.ride_throughs(), 1u);
+  EXPECT_NEAR(f, from, kTol);  // blends from the force being applied: no step
+  const std::int64_t t_e = p.t;
+  double prev = f;
+  for (int i = 1; i <= 100; ++i) {
+    const double g = p.Step(200.0);
+    EXPECT_NEAR(g, Blend(from, 200.0, i * kMs), kTol) << "i = " << i;
+    EXPECT_LE(std::abs(g - prev), 0.05 * kLimit);
+    prev = g;
+  }
+  EXPECT_EQ(p.trips, 1);
+  EXPECT_GT(t_e, t_s);
+}
+
+TEST(ActuatorGuard, RideThroughReturnsToDegraded) {
+  Plant p = Tripped(300.0, Mode::kDegraded);
+  p.Run(10, 0.0);
+  // Run() commanded 0 N from the first period on: the first one rode through.
+  EXPECT_EQ(p.guard.mode(), Mode::kDegraded);
+  EXPECT_EQ(p.guard.ride_throughs(), 1u);
+}
+
+TEST(ActuatorGuard, NoRideThroughOnceTheReleaseHasEnded) {
+  Plant p = Tripped(600.0);
+  for (int i = 0; i < kRelease / kMs; ++i) p.Step();
+  EXPECT_FALSE(p.guard.can_ride_through(p.t));
+  EXPECT_EQ(p.Step(200.0), 0.0);
+  EXPECT_FALSE(p.last.applied);
+  EXPECT_EQ(p.guard.mode(), Mode::kSafe);
+  EXPECT_EQ(p.guard.ride_throughs(), 0u);
+}
+
+TEST(ActuatorGuard, ADirectedSafeDuringTheReleaseNeverRidesBack) {
+  for (const Mode directed : {Mode::kSafe, Mode::kStandby}) {
+    Plant p = Tripped(600.0);
+    const std::int64_t t_s = p.t;
+    p.Step();
+    p.guard.Direct(directed, p.t);
+    EXPECT_FALSE(p.guard.can_ride_through(p.t));
+    for (int i = 2; i <= 100; ++i) {
+      const double f = p.Step(200.0);
+      EXPECT_NEAR(f, Release(600.0, p.t - t_s), kTol);  // the release goes on
+      EXPECT_FALSE(p.last.applied);
+    }
+    EXPECT_EQ(p.guard.mode(), directed);
+    EXPECT_EQ(p.guard.ride_throughs(), 0u);
+  }
+}
+
+TEST(ActuatorGuard, OnlyTheOwnerOrAHigherPriorityRidesThrough) {
+  Plant p = Tripped(600.0);
+  p.Step(100.0, 1);  // the standby (lower priority) while the primary owned
+  EXPECT_FALSE(p.last.applied);
+  EXPECT_EQ(p.guard.mode(), Mode::kSafe);
+  p.Step(100.0, 0);
+  EXPECT_TRUE(p.last.applied);
+  EXPECT_EQ(p.guard.mode(), Mode::kActive);
+}
+
+TEST(ActuatorGuard, InvalidCommandsDoNotRideThrough) {
+  Plant p = Tripped(600.0);
+  p.Step(kNaN);
+  p.Step(10.0 * kLimit);
+  EXPECT_EQ(p.guard.mode(), Mode::kSafe);
+  const Verdict v = p.guard.OnCommand(Cmd(p.k + 1, 1.0), p.k, p.t);  // from the future
+  EXPECT_EQ(v.reject, Reject::kFuture);
+  EXPECT_EQ(p.guard.mode(), Mode::kSafe);
+  EXPECT_EQ(p.guard.ride_throughs(), 0u);
+}
+
+// ---------------------------------------------------------------- release and blend
+
+TEST(ActuatorGuard, LocalTripReleasesAlongARaisedCosine) {
   Plant p = SteadyActive(600.0);
   ASSERT_NEAR(p.guard.Force(p.t), 600.0, kTol);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(p.Step(), 600.0, kTol);  // still ACTIVE
-  EXPECT_NEAR(p.Step(), 600.0, kTol);                              // trips now: ramp starts
+  for (int i = 0; i < 49; ++i) EXPECT_NEAR(p.Step(), 600.0, kTol);  // held
+  EXPECT_NEAR(p.Step(), 600.0, kTol);                               // trips now: release starts
   ASSERT_EQ(p.trips, 1);
-  for (int i = 1; i <= 70; ++i) {
-    const double expected = 600.0 * std::max(0.0, 1.0 - i / 50.0);
-    EXPECT_NEAR(p.Step(), expected, kTol) << "i = " << i;
+  for (int i = 1; i <= 700; ++i) {
+    EXPECT_NEAR(p.Step(), Release(600.0, i * kMs), kTol) << "i = " << i;
   }
   EXPECT_EQ(p.guard.Force(p.t), 0.0);
   EXPECT_EQ(p.guard.Force(p.t + 10'000 * kMs), 0.0);
 }
 
-TEST(ActuatorGuard, RampReachesZeroExactlyAtRampTime) {
+TEST(ActuatorGuard, ReleaseReachesZeroExactlyAtReleaseTime) {
   Plant p = SteadyActive(-750.0);
   const std::int64_t t_s = p.t + kMs / 3;
   p.guard.Direct(Mode::kSafe, t_s);
   EXPECT_NEAR(p.guard.Force(t_s), -750.0, kTol);
-  EXPECT_NEAR(p.guard.Force(t_s + 25 * kMs), -375.0, kTol);
-  EXPECT_LT(p.guard.Force(t_s + 50 * kMs - 1), 0.0);
-  EXPECT_EQ(p.guard.Force(t_s + 50 * kMs), 0.0);
-  EXPECT_EQ(p.guard.Force(t_s + 51 * kMs), 0.0);
+  EXPECT_NEAR(p.guard.Force(t_s + kRelease / 2), -375.0, kTol);
+  EXPECT_LT(p.guard.Force(t_s + kRelease - kMs), 0.0);
+  EXPECT_EQ(p.guard.Force(t_s + kRelease), 0.0);
+  EXPECT_EQ(p.guard.Force(t_s + kRelease + kMs), 0.0);
 }
 
-TEST(ActuatorGuard, RepeatedSafeAndStandbyDoNotRestartTheRamp) {
+TEST(ActuatorGuard, ReleaseIsContinuousInForceAndRate) {
+  // Rate: the first and the last steps of the release are nearly flat; the largest step is
+  // the raised cosine's peak slope, π f_s / (2 release) per period; the rate itself changes
+  // by at most its derivative's bound, π² f_s / (2 release²) per period squared.
+  constexpr double kF = 900.0;
+  Plant p = SteadyActive(kF);
+  const std::int64_t t_s = p.t;
+  p.guard.Direct(Mode::kSafe, t_s);
+  const double rel = static_cast<double>(kRelease / kMs);
+  double prev = kF, prev_rate = 0.0, max_step = 0.0, max_accel = 0.0;
+  for (int i = 1; i <= kRelease / kMs; ++i) {
+    const double f = p.Step();
+    const double rate = f - prev;
+    max_step = std::max(max_step, std::abs(rate));
+    max_accel = std::max(max_accel, std::abs(rate - prev_rate));
+    if (i == 1) EXPECT_LT(std::abs(rate), 1e-4 * kF);
+    prev = f;
+    prev_rate = rate;
+  }
+  EXPECT_EQ(prev, 0.0);
+  EXPECT_LT(std::abs(prev_rate), 1e-4 * kF);
+  EXPECT_LE(max_step, M_PI * kF / (2.0 * rel) + kTol);
+  EXPECT_LE(max_accel, M_PI * M_PI * kF / (2.0 * rel * rel) * 1.01);
+}
+
+TEST(ActuatorGuard, RepeatedSafeAndStandbyDoNotRestartTheRelease) {
   Plant p = SteadyActive(600.0);
   const std::int64_t t_s = p.t;
   p.guard.Direct(Mode::kSafe, t_s);
-  EXPECT_NEAR(p.guard.Force(t_s + 25 * kMs), 300.0, kTol);
-  p.guard.Direct(Mode::kSafe, t_s + 25 * kMs);
-  EXPECT_NEAR(p.guard.Force(t_s + 30 * kMs), 240.0, kTol);
-  p.guard.Direct(Mode::kStandby, t_s + 30 * kMs);
+  EXPECT_NEAR(p.guard.Force(t_s + kRelease / 2), 300.0, kTol);
+  p.guard.Direct(Mode::kSafe, t_s + kRelease / 2);
+  EXPECT_NEAR(p.guard.Force(t_s + 180 * kMs), Release(600.0, 180 * kMs), kTol);
+  p.guard.Direct(Mode::kStandby, t_s + 180 * kMs);
   EXPECT_EQ(p.guard.mode(), Mode::kStandby);
-  EXPECT_NEAR(p.guard.Force(t_s + 40 * kMs), 120.0, kTol);
-  p.guard.Direct(Mode::kSafe, t_s + 40 * kMs);
-  EXPECT_NEAR(p.guard.Force(t_s + 45 * kMs), 60.0, kTol);
-  EXPECT_EQ(p.guard.Force(t_s + 50 * kMs), 0.0);
+  EXPECT_NEAR(p.guard.Force(t_s + 240 * kMs), Release(600.0, 240 * kMs), kTol);
+  p.guard.Direct(Mode::kSafe, t_s + 240 * kMs);
+  EXPECT_NEAR(p.guard.Force(t_s + 270 * kMs), Release(600.0, 270 * kMs), kTol);
+  EXPECT_EQ(p.guard.Force(t_s + kRelease), 0.0);
 }
 
-TEST(ActuatorGuard, StandbyRampsLikeSafe) {
+TEST(ActuatorGuard, StandbyReleasesLikeSafe) {
   Plant p = SteadyActive(400.0);
   const std::int64_t t_s = p.t;
   p.guard.Direct(Mode::kStandby, t_s);
-  for (int i = 0; i <= 60; ++i) {
-    EXPECT_NEAR(p.guard.Force(t_s + i * kMs), 400.0 * std::max(0.0, 1.0 - i / 50.0), kTol);
+  for (int i = 0; i <= 600; i += 7) {
+    EXPECT_NEAR(p.guard.Force(t_s + i * kMs), Release(400.0, i * kMs), kTol);
   }
 }
 
-TEST(ActuatorGuard, EngagingBlendsFromZeroToTheCommands) {
+TEST(ActuatorGuard, EngagingBlendsSmoothlyFromZeroToTheCommands) {
   Plant p(Mode::kStandby);
   p.Run(10, 400.0);  // valid, counted as flowing, not applied
   EXPECT_EQ(p.guard.Force(p.t), 0.0);
@@ -298,7 +505,7 @@ TEST(ActuatorGuard, EngagingBlendsFromZeroToTheCommands) {
   p.guard.Direct(Mode::kActive, t_e);
   EXPECT_EQ(p.guard.Force(t_e), 0.0);  // the previous commands are forgotten
   for (int i = 1; i <= 70; ++i) {
-    EXPECT_NEAR(p.Step(400.0), 400.0 * std::min(1.0, i / 50.0), kTol) << "i = " << i;
+    EXPECT_NEAR(p.Step(400.0), Blend(0.0, 400.0, i * kMs), kTol) << "i = " << i;
   }
   EXPECT_EQ(p.trips, 0);
 }
@@ -308,29 +515,33 @@ TEST(ActuatorGuard, InitialActiveAppliesCommandsAtOnce) {
   for (int i = 1; i <= 60; ++i) EXPECT_EQ(p.Step(500.0), 500.0) << "i = " << i;
 }
 
-TEST(ActuatorGuard, EngagingMidRampBlendsFromTheHeldForce) {
+TEST(ActuatorGuard, EngagingMidReleaseBlendsFromTheHeldForce) {
   Plant p = SteadyActive(800.0);
   p.guard.Direct(Mode::kSafe, p.t);
-  for (int i = 1; i <= 20; ++i) EXPECT_NEAR(p.Step(), 800.0 * (1.0 - i / 50.0), kTol);
-  const double held = 480.0;
+  for (int i = 1; i <= 200; ++i) EXPECT_NEAR(p.Step(), Release(800.0, i * kMs), kTol);
+  const double held = Release(800.0, 200 * kMs);
   p.guard.Direct(Mode::kActive, p.t);
   EXPECT_NEAR(p.guard.Force(p.t), held, kTol);
   for (int i = 1; i <= 60; ++i) {
-    const double w = std::min(1.0, i / 50.0);
-    EXPECT_NEAR(p.Step(-300.0), held + w * (-300.0 - held), kTol) << "i = " << i;
+    EXPECT_NEAR(p.Step(-300.0), Blend(held, -300.0, i * kMs), kTol) << "i = " << i;
   }
   EXPECT_EQ(p.trips, 0);
 }
 
-TEST(ActuatorGuard, EngagingForgetsTheCommandFromBeforeTheTrip) {
+TEST(ActuatorGuard, EngagingHoldsTheForceUntilACommandComes) {
   Plant p = SteadyActive(800.0);
   p.guard.Direct(Mode::kSafe, p.t);
-  for (int i = 0; i < 60; ++i) p.Step();
+  for (int i = 0; i < 100; ++i) p.Step();
+  const double held = p.guard.Force(p.t);
   p.guard.Direct(Mode::kActive, p.t);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(p.Step(), 0.0);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(p.Step(), held, kTol);  // nothing moves, no jump to 0
+  p.guard.Direct(Mode::kSafe, p.t);
+  for (int i = 0; i < 600; ++i) p.Step();
+  p.guard.Direct(Mode::kActive, p.t);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(p.Step(), 0.0);  // the command from before is forgotten
 }
 
-TEST(ActuatorGuard, StepPerPeriodDuringBlendAndRampIsBelowFivePercentOfLimit) {
+TEST(ActuatorGuard, StepPerPeriodDuringBlendAndReleaseIsBelowFivePercentOfLimit) {
   constexpr double kCmd = 0.9 * kLimit;
   constexpr double kMaxStep = 0.05 * kLimit;
   Plant p(Mode::kStandby);
@@ -344,21 +555,21 @@ TEST(ActuatorGuard, StepPerPeriodDuringBlendAndRampIsBelowFivePercentOfLimit) {
   }
   EXPECT_NEAR(prev, kCmd, kTol);
   EXPECT_LE(max_step, kMaxStep);
-  EXPECT_NEAR(max_step, kCmd / 50.0, kTol);  // the blend's slope × 1 ms
+  EXPECT_NEAR(max_step, M_PI * kCmd / 100.0, 1e-3 * kCmd);  // the blend's peak slope × 1 ms
 
   p.guard.Direct(Mode::kSafe, p.t);
   max_step = 0.0;
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 600; ++i) {
     const double f = p.Step();
     max_step = std::max(max_step, std::abs(f - prev));
     prev = f;
   }
   EXPECT_EQ(prev, 0.0);
   EXPECT_LE(max_step, kMaxStep);
-  EXPECT_NEAR(max_step, kCmd / 50.0, kTol);
+  EXPECT_NEAR(max_step, M_PI * kCmd / (2.0 * (kRelease / kMs)), 1e-3 * kCmd);
 }
 
-TEST(ActuatorGuard, StepDuringReversalFromRampToOppositeCommandIsBounded) {
+TEST(ActuatorGuard, StepDuringReversalFromReleaseToOppositeCommandIsBounded) {
   Plant p = SteadyActive(-0.9 * kLimit);
   p.guard.Direct(Mode::kSafe, p.t);
   double prev = p.guard.Force(p.t);
@@ -375,7 +586,8 @@ TEST(ActuatorGuard, StepDuringReversalFromRampToOppositeCommandIsBounded) {
     prev = f;
   }
   EXPECT_NEAR(prev, 0.9 * kLimit, kTol);
-  EXPECT_LE(max_step, 0.05 * kLimit);
+  // The blend's peak slope over the whole reversal (1.8 × the limit) in one period.
+  EXPECT_LE(max_step, M_PI / 2.0 * 1.8 * kLimit / (kBlend / kMs) + kTol);
 }
 
 // ---------------------------------------------------------------- limits and saturation
@@ -591,7 +803,8 @@ TEST(ActuatorGuard, RejectedCommandsDoNotFeedTheWatchdog) {
   }
   EXPECT_EQ(p.guard.last_valid_ns(), t_last);
   EXPECT_EQ(p.guard.owner(), 0);
-  EXPECT_TRUE(p.guard.Check(t_last + 5 * kMs));
+  EXPECT_TRUE(p.guard.GapBegan(t_last + kGap));
+  EXPECT_TRUE(p.guard.Check(t_last + kHold));
   EXPECT_EQ(p.guard.rejected_total(), 16u);
 }
 
@@ -780,14 +993,14 @@ TEST(ActuatorGuard, UnknownDirectiveMeansSafe) {
   Plant p = SteadyActive(100.0);
   p.guard.Direct(static_cast<Mode>(200), p.t);
   EXPECT_EQ(p.guard.mode(), Mode::kSafe);
-  EXPECT_NEAR(p.guard.Force(p.t + 25 * kMs), 50.0, kTol);
+  EXPECT_NEAR(p.guard.Force(p.t + kRelease / 2), 50.0, kTol);
 }
 
 TEST(ActuatorGuard, InitialSafeHoldsZeroUntilEngaged) {
   Plant p(Mode::kSafe);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(p.Step(500.0), 0.0);
   p.guard.Direct(Mode::kActive, p.t);
-  EXPECT_NEAR(p.Step(500.0), 10.0, kTol);
+  EXPECT_NEAR(p.Step(500.0), Blend(0.0, 500.0, kMs), kTol);
 }
 
 // ---------------------------------------------------------------- properties
@@ -796,13 +1009,18 @@ struct RandomRun {
   std::vector<double> forces;
   std::uint64_t sent = 0, applied = 0, rejected = 0, ignored = 0, not_engaged = 0, took_over = 0;
   std::uint64_t trips = 0;
+  std::uint64_t ride_throughs = 0;
 };
 
 /// Random commands (valid, non-finite, implausible, future, stale, duplicate, from both
 /// sources, with silences) and random directives at random times; checks the output contract
 /// at every Force call.
 RandomRun RunRandom(std::uint64_t seed, int steps) {
-  const GuardParams params = Params();
+  // Short tiers, so that the random silences (up to 8 ms) make gaps, trips and ride-throughs.
+  GuardParams params = Params();
+  params.gap_ns = 4 * kMs;
+  params.hold_ns = 6 * kMs;
+  params.release_ns = 30 * kMs;
   const double degraded_limit = params.degraded_fraction * params.force_limit_n;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -882,11 +1100,12 @@ RandomRun RunRandom(std::uint64_t seed, int steps) {
     EXPECT_TRUE(std::isfinite(f)) << "t = " << t;
     EXPECT_LE(std::abs(f), g.limit_n(t)) << "t = " << t;
     EXPECT_LE(std::abs(f), kLimit) << "t = " << t;
-    if (g.mode() == Mode::kDegraded && t - t_mode >= params.ramp_ns) {
+    if (g.mode() == Mode::kDegraded && t - t_mode >= params.release_ns) {
       EXPECT_LE(std::abs(f), degraded_limit + kTol) << "t = " << t;
     }
     const bool engaged = g.mode() == Mode::kActive || g.mode() == Mode::kDegraded;
-    if (!engaged && t - t_disengaged >= params.ramp_ns) {
+    if (g.RodeThrough()) ++run.ride_throughs;
+    if (!engaged && t - t_disengaged >= params.release_ns) {
       EXPECT_EQ(f, 0.0) << "t = " << t;
     }
     g.EndPeriod();
@@ -914,6 +1133,7 @@ TEST(ActuatorGuardProperty, ForceIsAlwaysFiniteAndWithinTheLimit) {
   EXPECT_GT(run.not_engaged, 1'000u);
   EXPECT_GT(run.took_over, 100u);
   EXPECT_GT(run.trips, 100u);
+  EXPECT_GT(run.ride_throughs, 100u);
 }
 
 TEST(ActuatorGuardProperty, IsDeterministic) {
@@ -938,6 +1158,8 @@ TEST(ActuatorGuard, PerSampleMethodsDoNotAllocate) {
     sum += g.Force(t);
     g.EndPeriod();
     g.Check(t);
+    g.GapBegan(t);
+    g.RodeThrough();
     sum += static_cast<double>(g.rejected_total() + g.rejected(Reject::kNonFinite));
   }
   EXPECT_EQ(ThreadHeapAllocations(), before);

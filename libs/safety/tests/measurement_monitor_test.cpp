@@ -350,7 +350,7 @@ TEST(MeasurementMonitor, RaisedMarksAChangeOfFaultKind) {
 
 // ---------------------------------------------------------------- gap and readmission
 
-TEST(MeasurementMonitor, GapBeginsAfterGapTimeWithoutSamples) {
+TEST(MeasurementMonitor, AShortGapIsRiddenThroughWithoutReadmission) {
   Stream s;
   for (int i = 0; i < 10; ++i) s.PushSmooth();  // last at 10 ms
   EXPECT_FALSE(s.monitor.CheckGap(15 * kMs - 1));
@@ -358,24 +358,62 @@ TEST(MeasurementMonitor, GapBeginsAfterGapTimeWithoutSamples) {
   EXPECT_TRUE(s.monitor.CheckGap(15 * kMs));
   EXPECT_FALSE(s.monitor.CheckGap(15 * kMs));
   EXPECT_FALSE(s.monitor.CheckGap(16 * kMs));
+  EXPECT_FALSE(s.monitor.CheckLost(59 * kMs));  // 49 ms of silence: held, not lost
   EXPECT_EQ(s.monitor.active(), SampleFault::kGap);
   EXPECT_FALSE(s.monitor.trusted(16 * kMs));
   EXPECT_EQ(s.monitor.count(SampleFault::kGap), 1u);
-  EXPECT_EQ(s.monitor.last_fault_ns(), 15 * kMs);
+  EXPECT_EQ(s.monitor.last_fault_ns(), -1);
 
-  // The stream resumes at 20 ms: the gap ends there, readmission counts from there.
-  s.k = 19;
+  // The stream resumes at 55 ms: trusted again at once.
+  s.k = 54;
   EXPECT_TRUE(s.PushSmooth().usable);
   EXPECT_EQ(s.monitor.active(), SampleFault::kNone);
-  EXPECT_EQ(s.monitor.last_fault_ns(), 20 * kMs);
-  while (s.t < 219 * kMs) {
+  EXPECT_TRUE(s.monitor.trusted(s.t));
+  EXPECT_EQ(s.monitor.losses(), 0u);
+  EXPECT_EQ(s.monitor.count(SampleFault::kGap), 1u);
+}
+
+TEST(MeasurementMonitor, AGapReachingTheHoldTimeIsALostStreamThatNeedsReadmission) {
+  Stream s;
+  for (int i = 0; i < 10; ++i) s.PushSmooth();  // last at 10 ms
+  EXPECT_FALSE(s.monitor.CheckLost(60 * kMs - 1));
+  EXPECT_FALSE(s.monitor.lost());
+  EXPECT_TRUE(s.monitor.CheckLost(60 * kMs));
+  EXPECT_FALSE(s.monitor.CheckLost(61 * kMs));  // once
+  EXPECT_TRUE(s.monitor.lost());
+  EXPECT_EQ(s.monitor.count(SampleFault::kGap), 1u);  // CheckLost detected the gap as well
+  EXPECT_EQ(s.monitor.losses(), 1u);
+
+  // The stream resumes at 100 ms: readmission counts from there.
+  s.k = 99;
+  EXPECT_TRUE(s.PushSmooth().usable);
+  EXPECT_FALSE(s.monitor.lost());
+  EXPECT_EQ(s.monitor.last_fault_ns(), 100 * kMs);
+  while (s.t < 299 * kMs) {
     s.PushSmooth();
     ASSERT_FALSE(s.monitor.trusted(s.t)) << s.t;
   }
   s.PushSmooth();
-  EXPECT_EQ(s.t, 220 * kMs);
+  EXPECT_EQ(s.t, 300 * kMs);
   EXPECT_TRUE(s.monitor.trusted(s.t));
-  EXPECT_EQ(s.monitor.count(SampleFault::kGap), 1u);
+  EXPECT_EQ(s.monitor.losses(), 1u);
+}
+
+TEST(MeasurementMonitor, ASampleAfterALongSilenceCountsTheLossCheckLostMissed) {
+  // The controller itself was stalled for 200 ms: it sees the silence only at the next sample.
+  MeasurementMonitor m{MonitorParams{}};
+  m.Check(Smooth(1), kMs);
+  EXPECT_TRUE(m.Check(Smooth(201), 201 * kMs).usable);
+  EXPECT_EQ(m.losses(), 1u);
+  EXPECT_EQ(m.last_fault_ns(), 201 * kMs);
+  EXPECT_FALSE(m.trusted(201 * kMs));
+}
+
+TEST(MeasurementMonitor, HoldBelowTheGapIsInvalid) {
+  MonitorParams p;
+  p.hold_ns = p.gap_ns - 1;
+  EXPECT_NE(InvalidMessage(p).find("hold_ns = 4999999 must be >= gap_ns"), std::string::npos)
+      << InvalidMessage(p);
 }
 
 TEST(MeasurementMonitor, NoGapBeforeTheFirstSample) {
@@ -390,8 +428,8 @@ TEST(MeasurementMonitor, LateSampleCountsTheGapCheckGapMissed) {
   const SampleVerdict v = m.Check(Smooth(7), 7 * kMs);
   EXPECT_TRUE(v.usable);  // the sample itself is fine
   EXPECT_EQ(m.count(SampleFault::kGap), 1u);
-  EXPECT_EQ(m.last_fault_ns(), 7 * kMs);
-  EXPECT_FALSE(m.trusted(7 * kMs));
+  EXPECT_EQ(m.last_fault_ns(), -1);  // shorter than the hold: ridden through
+  EXPECT_TRUE(m.trusted(7 * kMs));
   // A sample just inside the gap time is no gap.
   MeasurementMonitor n{MonitorParams{}};
   n.Check(Smooth(1), kMs);

@@ -134,28 +134,36 @@ EventPublisher::EventPublisher(transport::Participant& p, std::string source, do
       dt_s_(dt_s),
       repeat_ns_(repeat_ns) {}
 
-bool EventPublisher::Alarm(std::uint64_t k, const std::string& code, double value,
-                           const std::string& detail, double t_s) {
+bool EventPublisher::Claim(std::string_view code) {
   const std::int64_t now = rt::MonotonicNs();
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = std::find_if(last_sent_.begin(), last_sent_.end(),
-                           [&](const auto& e) { return e.first == code; });
-    if (it != last_sent_.end() && now - it->second < repeat_ns_) return false;
-    if (it == last_sent_.end()) {
-      last_sent_.emplace_back(code, now);
-    } else {
-      it->second = now;
-    }
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(last_sent_.begin(), last_sent_.end(),
+                         [&](const auto& e) { return e.first == code; });
+  if (it != last_sent_.end() && now - it->second < repeat_ns_) return false;
+  if (it == last_sent_.end()) {
+    last_sent_.emplace_back(std::string(code), now);  // once per code and run
+  } else {
+    it->second = now;
   }
+  return true;
+}
+
+void EventPublisher::SendAlarm(std::uint64_t k, const char* code, double value,
+                               std::string detail, double t_s) {
   transport::EventMsg e;
   e.k = k;
   e.t_s = t_s >= 0 ? t_s : static_cast<double>(k) * dt_s_;
   e.kind = transport::EventKind::kAlarm;
   e.code = code;
   e.value = std::isfinite(value) ? value : 0.0;
-  e.detail = detail;
+  e.detail = std::move(detail);
   Send(std::move(e));
+}
+
+bool EventPublisher::Alarm(std::uint64_t k, safety::Alarm code, double value,
+                           const std::string& detail, double t_s) {
+  if (!Claim(safety::AlarmName(code))) return false;
+  SendAlarm(k, safety::AlarmName(code), value, detail, t_s);
   return true;
 }
 

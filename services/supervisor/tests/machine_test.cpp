@@ -90,7 +90,7 @@ SupervisorMachine ArmedAt(std::int64_t t = kT0) {
 }
 
 /// Armed at kT0, then sent to SAFE at `t` by a non-latching alarm.
-SupervisorMachine SafeAt(std::int64_t t, const std::string& code = "measurement_gap") {
+SupervisorMachine SafeAt(std::int64_t t, const std::string& code = "measurement_lost") {
   SupervisorMachine m = ArmedAt();
   EXPECT_TRUE(IsTransition(m.OnAlarm(code, "sensor: test", t), Mode::kActive, Mode::kSafe, code));
   EXPECT_FALSE(m.latched());
@@ -116,17 +116,17 @@ TEST(SeverityOf, LatchingCodes) {
 }
 
 TEST(SeverityOf, SafeCodesIncludeExactMeasurementAndCommandFaults) {
-  for (const char* code : {"command_timeout", "measurement_gap", "measurement_stuck",
-                           "controller_lost", "sensor_lost", "plant_lost", "actuator_safe",
-                           "plant_silent"}) {
+  for (const char* code : {"measurement_lost", "measurement_stuck", "controller_lost",
+                           "sensor_lost", "plant_lost", "actuator_safe", "plant_silent"}) {
     EXPECT_EQ(SeverityOf(code), Severity::kSafe) << code;
   }
 }
 
 TEST(SeverityOf, DegradeCodes) {
   for (const char* code :
-       {"measurement_nan", "measurement_out_of_range", "measurement_jump", "measurement_",
-        "command_late", "command_crc", "command_", "force_saturated", "wind_missing", "wind_lost",
+       {"measurement_non_finite", "measurement_out_of_range", "measurement_spike",
+        "measurement_gap", "command_gap", "command_timeout", "command_stale", "command_corrupt",
+        "command_missing", "force_saturated", "wind_missing", "wind_lost",
         "primary_controller_lost"}) {
     EXPECT_EQ(SeverityOf(code), Severity::kDegrade) << code;
   }
@@ -135,6 +135,7 @@ TEST(SeverityOf, DegradeCodes) {
 TEST(SeverityOf, AnythingElseIsInfo) {
   for (const char* code :
        {"standby_takeover", "supervisor_recovered", "loop_finished", "", "xmeasurement_nan",
+        "measurement_jump", "measurement_", "command_", "command_late", "command_crc",
         "measurement", "commands", "wind", "divergence_suspected", "plant_lost_briefly"}) {
     EXPECT_EQ(SeverityOf(code), Severity::kInfo) << "'" << code << "'";
   }
@@ -161,7 +162,7 @@ TEST(SupervisorMachine, StandbyIgnoresAlarmsOfEverySeverity) {
   SupervisorMachine m(kReadmitNs, Mode::kStandby, "starting", false, kT0);
   std::int64_t t = kT0;
   for (const char* code :
-       {"standby_takeover", "force_saturated", "measurement_nan", "command_timeout",
+       {"standby_takeover", "force_saturated", "measurement_non_finite", "command_timeout",
         "controller_lost", "divergence", "plant_silent", "operator_safe"}) {
     EXPECT_EQ(m.OnAlarm(code, "test", t += kMs), std::nullopt) << code;
     EXPECT_EQ(m.mode(), Mode::kStandby) << code;
@@ -268,7 +269,7 @@ TEST(SupervisorMachine, DegradeAlarmTakesActiveToDegradedWithADirective) {
 }
 
 TEST(SupervisorMachine, EveryDegradeCodeDegrades) {
-  for (const char* code : {"measurement_nan", "command_late", "force_saturated", "wind_missing",
+  for (const char* code : {"measurement_non_finite", "command_stale", "force_saturated", "wind_missing",
                            "wind_lost", "primary_controller_lost"}) {
     SupervisorMachine m = ArmedAt();
     EXPECT_TRUE(
@@ -289,7 +290,7 @@ TEST(SupervisorMachine, InfoAlarmChangesNothing) {
 TEST(SupervisorMachine, DegradeAlarmWhileDegradedDecidesNothingNew) {
   SupervisorMachine m = ArmedAt();
   ASSERT_TRUE(m.OnAlarm("force_saturated", "x", kT0 + kMs));
-  EXPECT_EQ(m.OnAlarm("measurement_nan", "y", kT0 + 2 * kMs), std::nullopt);
+  EXPECT_EQ(m.OnAlarm("measurement_non_finite", "y", kT0 + 2 * kMs), std::nullopt);
   EXPECT_EQ(m.OnAlarm("force_saturated", "x", kT0 + 3 * kMs), std::nullopt);
   EXPECT_EQ(m.mode(), Mode::kDegraded);
   EXPECT_EQ(m.reason(), "x");
@@ -326,7 +327,7 @@ TEST(SupervisorMachine, AnotherDegradeCodePostponesRecoveryToo) {
   SupervisorMachine m = ArmedAt();
   const std::int64_t t1 = kT0 + 50 * kMs;
   ASSERT_TRUE(m.OnAlarm("force_saturated", "x", t1));
-  EXPECT_EQ(m.OnAlarm("measurement_nan", "y", t1 + 100 * kMs), std::nullopt);
+  EXPECT_EQ(m.OnAlarm("measurement_non_finite", "y", t1 + 100 * kMs), std::nullopt);
   EXPECT_EQ(m.Tick(Healthy(), t1 + 299 * kMs), std::nullopt);
   EXPECT_TRUE(
       IsTransition(m.Tick(Healthy(), t1 + 300 * kMs), Mode::kDegraded, Mode::kActive, "recovered"));
@@ -346,8 +347,8 @@ TEST(SupervisorMachine, InfoAlarmDoesNotPostponeRecoveryFromDegraded) {
 
 TEST(SupervisorMachine, SafeAlarmTakesActiveToSafe) {
   SupervisorMachine m = ArmedAt();
-  const auto d = m.OnAlarm("command_timeout", "plant: no command", kT0 + 50 * kMs);
-  ASSERT_TRUE(IsTransition(d, Mode::kActive, Mode::kSafe, "command_timeout"));
+  const auto d = m.OnAlarm("measurement_lost", "plant: no command", kT0 + 50 * kMs);
+  ASSERT_TRUE(IsTransition(d, Mode::kActive, Mode::kSafe, "measurement_lost"));
   EXPECT_TRUE(d->direct);
   EXPECT_FALSE(d->latched);
   EXPECT_EQ(d->reason, "plant: no command");
@@ -365,7 +366,7 @@ TEST(SupervisorMachine, SafeAlarmTakesDegradedToSafe) {
 }
 
 TEST(SupervisorMachine, EverySafeCodeGoesSafeUnlatched) {
-  for (const char* code : {"command_timeout", "measurement_gap", "measurement_stuck",
+  for (const char* code : {"measurement_lost", "measurement_stuck",
                            "controller_lost", "sensor_lost", "plant_lost", "actuator_safe"}) {
     SupervisorMachine m = ArmedAt();
     EXPECT_TRUE(IsTransition(m.OnAlarm(code, "x", kT0 + kMs), Mode::kActive, Mode::kSafe, code));
@@ -375,7 +376,7 @@ TEST(SupervisorMachine, EverySafeCodeGoesSafeUnlatched) {
 
 TEST(SupervisorMachine, AlarmsWhileSafeDecideNothingNew) {
   SupervisorMachine m = SafeAt(kT0 + kMs);
-  EXPECT_EQ(m.OnAlarm("command_timeout", "x", kT0 + 2 * kMs), std::nullopt);
+  EXPECT_EQ(m.OnAlarm("measurement_lost", "x", kT0 + 2 * kMs), std::nullopt);
   EXPECT_EQ(m.OnAlarm("force_saturated", "x", kT0 + 3 * kMs), std::nullopt);
   EXPECT_EQ(m.OnAlarm("standby_takeover", "x", kT0 + 4 * kMs), std::nullopt);
   EXPECT_EQ(m.mode(), Mode::kSafe);
@@ -483,7 +484,7 @@ TEST(SupervisorMachine, DivergenceFromDegradedLatchesToo) {
 
 TEST(SupervisorMachine, LatchingAlarmWhileSafeLatchesIt) {
   const std::int64_t t1 = kT0 + 50 * kMs;
-  SupervisorMachine m = SafeAt(t1, "command_timeout");
+  SupervisorMachine m = SafeAt(t1, "measurement_lost");
   EXPECT_EQ(m.OnAlarm("divergence", "x", t1 + 10 * kMs), std::nullopt);
   EXPECT_TRUE(m.latched());
   EXPECT_EQ(TickOver(m, Healthy(), t1 + 20 * kMs, t1 + 5000 * kMs), std::nullopt);
@@ -513,7 +514,7 @@ TEST(SupervisorMachine, OperatorSafeFromStandbyLatches) {
 
 TEST(SupervisorMachine, OperatorSafeWhileSafeLatchesWithARefusal) {
   const std::int64_t t1 = kT0 + 50 * kMs;
-  SupervisorMachine m = SafeAt(t1, "command_timeout");
+  SupervisorMachine m = SafeAt(t1, "measurement_lost");
   const auto d = m.OnOperator("safe", t1 + 10 * kMs);
   ASSERT_TRUE(IsRefusal(d, Mode::kSafe));
   EXPECT_EQ(d->code, "operator_safe");
@@ -610,11 +611,11 @@ TEST(SupervisorMachine, ResumeRightAfterOperatorSafeIsAccepted) {
 
 TEST(SupervisorMachine, ResumeAfterOperatorSafeStillNamesAnotherActiveAlarm) {
   SupervisorMachine m = ArmedAt();
-  ASSERT_TRUE(m.OnAlarm("command_timeout", "x", kT0 + 50 * kMs));
+  ASSERT_TRUE(m.OnAlarm("measurement_lost", "x", kT0 + 50 * kMs));
   ASSERT_TRUE(m.OnOperator("safe", kT0 + 60 * kMs));
   const auto d = m.OnOperator("resume", kT0 + 70 * kMs);
   ASSERT_TRUE(IsRefusal(d, Mode::kSafe));
-  EXPECT_TRUE(Has(d->reason, "command_timeout")) << d->reason;
+  EXPECT_TRUE(Has(d->reason, "measurement_lost")) << d->reason;
   EXPECT_FALSE(Has(d->reason, "operator_safe")) << d->reason;
 }
 
@@ -738,18 +739,43 @@ TEST(SupervisorMachine, StillLostServiceHoldsSafe) {
 // ---------------------------------------------------------------------------------------------
 // The actuator going SAFE by itself
 
-TEST(SupervisorMachine, ActuatorSafeByItselfGoesSafeAfterTheDirectiveGrace) {
+constexpr std::int64_t kReleaseNs = 300 * kMs;  // the default
+
+TEST(SupervisorMachine, ActuatorSafeByItselfIsDegradedWhileItReleasesThenSafe) {
   SupervisorMachine m = ArmedAt();  // last directive at kT0
   Health h = Healthy();
   h.actuator = Mode::kSafe;
-  EXPECT_EQ(m.Tick(h, kT0 + 50 * kMs), std::nullopt);
+  EXPECT_EQ(m.Tick(h, kT0 + 50 * kMs), std::nullopt);  // within the directive grace
   EXPECT_EQ(m.Tick(h, kT0 + 99 * kMs), std::nullopt);
   EXPECT_EQ(m.mode(), Mode::kActive);
-  const auto d = m.Tick(h, kT0 + 101 * kMs);
-  ASSERT_TRUE(IsTransition(d, Mode::kActive, Mode::kSafe, "actuator_safe"));
-  EXPECT_TRUE(d->direct);
-  EXPECT_FALSE(d->latched);
-  EXPECT_EQ(Sorted(m.ActiveAlarms(kT0 + 101 * kMs)), Sorted(Codes{"actuator_safe"}));
+  const std::int64_t t1 = kT0 + 101 * kMs;
+  const auto d = m.Tick(h, t1);
+  ASSERT_TRUE(IsTransition(d, Mode::kActive, Mode::kDegraded, "actuator_releasing"));
+  EXPECT_FALSE(d->direct);  // the actuator's own release goes on: it may still ride through
+  EXPECT_EQ(m.Tick(h, t1 + kReleaseNs - 1), std::nullopt);
+  const auto s = m.Tick(h, t1 + kReleaseNs);
+  ASSERT_TRUE(IsTransition(s, Mode::kDegraded, Mode::kSafe, "actuator_safe"));
+  EXPECT_TRUE(s->direct);
+  EXPECT_FALSE(s->latched);
+  EXPECT_EQ(Sorted(m.ActiveAlarms(t1 + kReleaseNs)), Sorted(Codes{"actuator_safe"}));
+}
+
+TEST(SupervisorMachine, ARideThroughIsRecordedAsDegradedNeverSafe) {
+  SupervisorMachine m = ArmedAt();
+  Health h = Healthy();
+  h.actuator = Mode::kSafe;
+  const std::int64_t t1 = kT0 + 200 * kMs;
+  ASSERT_TRUE(IsTransition(m.Tick(h, t1), Mode::kActive, Mode::kDegraded, "actuator_releasing"));
+  // The commands came back 300 ms into the release: the actuator is ACTIVE again.
+  EXPECT_EQ(TickOver(m, h, t1 + 10 * kMs, t1 + 290 * kMs), std::nullopt);
+  h.actuator = Mode::kActive;
+  const auto d = TickOver(m, h, t1 + 300 * kMs, t1 + 2000 * kMs);
+  ASSERT_TRUE(IsTransition(d, Mode::kDegraded, Mode::kActive, "recovered"));
+  // A later trip starts a new release count.
+  h.actuator = Mode::kSafe;
+  const std::int64_t t2 = t1 + 3000 * kMs;
+  ASSERT_TRUE(IsTransition(m.Tick(h, t2), Mode::kActive, Mode::kDegraded, "actuator_releasing"));
+  EXPECT_EQ(m.Tick(h, t2 + kReleaseNs - 1), std::nullopt);
 }
 
 TEST(SupervisorMachine, DirectiveGraceRunsFromTheLastDirective) {
@@ -761,8 +787,9 @@ TEST(SupervisorMachine, DirectiveGraceRunsFromTheLastDirective) {
   EXPECT_EQ(m.Tick(h, t1 + 50 * kMs), std::nullopt);
   EXPECT_EQ(m.Tick(h, t1 + 99 * kMs), std::nullopt);
   EXPECT_EQ(m.mode(), Mode::kDegraded);
-  EXPECT_TRUE(
-      IsTransition(m.Tick(h, t1 + 101 * kMs), Mode::kDegraded, Mode::kSafe, "actuator_safe"));
+  EXPECT_EQ(m.Tick(h, t1 + 101 * kMs), std::nullopt);  // counting the release from here
+  EXPECT_TRUE(IsTransition(m.Tick(h, t1 + 101 * kMs + kReleaseNs), Mode::kDegraded, Mode::kSafe,
+                           "actuator_safe"));
 }
 
 TEST(SupervisorMachine, ActuatorSafeIsNotLatchingAndRecovers) {
@@ -770,9 +797,25 @@ TEST(SupervisorMachine, ActuatorSafeIsNotLatchingAndRecovers) {
   Health h = Healthy();
   h.actuator = Mode::kSafe;
   const std::int64_t t1 = kT0 + 200 * kMs;
-  ASSERT_TRUE(IsTransition(m.Tick(h, t1), Mode::kActive, Mode::kSafe, "actuator_safe"));
-  EXPECT_EQ(m.Tick(h, t1 + 199 * kMs), std::nullopt);
-  EXPECT_TRUE(IsTransition(m.Tick(h, t1 + kReadmitNs), Mode::kSafe, Mode::kActive, "recovered"));
+  ASSERT_TRUE(m.Tick(h, t1));
+  ASSERT_TRUE(IsTransition(m.Tick(h, t1 + kReleaseNs), Mode::kDegraded, Mode::kSafe,
+                           "actuator_safe"));
+  const std::int64_t t2 = t1 + kReleaseNs;
+  EXPECT_EQ(m.Tick(h, t2 + 199 * kMs), std::nullopt);
+  EXPECT_TRUE(IsTransition(m.Tick(h, t2 + kReadmitNs), Mode::kSafe, Mode::kActive, "recovered"));
+}
+
+TEST(SupervisorMachine, GapAlarmsDegradeWithoutDirectingTheActuator) {
+  for (const char* code : {"command_gap", "command_timeout", "measurement_gap"}) {
+    SupervisorMachine m = ArmedAt();
+    const auto d = m.OnAlarm(code, "x", kT0 + kMs);
+    ASSERT_TRUE(IsTransition(d, Mode::kActive, Mode::kDegraded, code));
+    EXPECT_FALSE(d->direct) << code;
+  }
+  SupervisorMachine m = ArmedAt();
+  const auto d = m.OnAlarm("measurement_spike", "x", kT0 + kMs);
+  ASSERT_TRUE(IsTransition(d, Mode::kActive, Mode::kDegraded, "measurement_spike"));
+  EXPECT_TRUE(d->direct);
 }
 
 TEST(SupervisorMachine, ActuatorModeIsIgnoredInStandby) {

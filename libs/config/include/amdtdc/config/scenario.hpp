@@ -65,9 +65,10 @@ struct ActuatorConfig {
 
 /// Fail-safe behaviour of the distributed system (docs/safety.md). Times in seconds.
 struct SafetyConfig {
-  double command_timeout_s = 0.005;   ///< actuator: no valid command this long → SAFE by itself
-  double ramp_s = 0.05;               ///< SAFE: force ramps to zero over this
-  double blend_s = 0.05;              ///< re-engaging: blend from the held force to the commands
+  double command_timeout_s = 0.005;   ///< actuator: no valid command this long is a gap: hold, alarm
+  double hold_s = 0.05;               ///< no valid command (measurement) this long → SAFE
+  double release_s = 0.3;             ///< SAFE: the force is released along a raised cosine over this
+  double blend_s = 0.05;              ///< re-engaging: blend from the applied force to the commands
   double degraded_force_fraction = 0.5;  ///< DEGRADED force limit, fraction of the actuator's
   double reject_factor = 2.0;         ///< |command| beyond this × the force limit: rejected
   double takeover_s = 0.003;          ///< hot standby's commands used after the primary is silent this long

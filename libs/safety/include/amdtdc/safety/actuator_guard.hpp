@@ -18,15 +18,21 @@ struct GuardParams {
   /// Finite, >= 1: |command| > reject_factor × force_limit_n is implausible and rejected
   /// (commands between the limit and this are applied, clamped to the limit).
   double reject_factor = 2.0;
-  /// > 0: ACTIVE/DEGRADED with no command applied for this long → SAFE by itself.
-  std::int64_t timeout_ns = 5'000'000;
-  /// > 0: duration of the linear ramp to 0 on entering SAFE/STANDBY; the force limit also
-  /// slews at force_limit_n per ramp_ns when it changes (ACTIVE ↔ DEGRADED).
-  std::int64_t ramp_ns = 50'000'000;
-  /// > 0: duration of the blend from the held force to the commands on engaging
-  /// (SAFE/STANDBY → ACTIVE/DEGRADED).
+  /// > 0: ACTIVE/DEGRADED with no command applied for this long is a gap: the guard holds the
+  /// last commanded force (the hold tier) and reports the gap once (GapBegan).
+  std::int64_t gap_ns = 5'000'000;
+  /// >= gap_ns: ACTIVE/DEGRADED with no command applied for this long → SAFE by itself (a
+  /// local trip); the held force is then released.
+  std::int64_t hold_ns = 50'000'000;
+  /// > 0: duration of the release to 0 on entering SAFE/STANDBY, a raised cosine
+  /// f_s (1 + cos(π τ / release_ns)) / 2 (continuous force and rate).
+  std::int64_t release_ns = 300'000'000;
+  /// > 0: duration of the blend from the force being applied to the commands on engaging
+  /// (SAFE/STANDBY → ACTIVE/DEGRADED, and a ride-through): weight (1 − cos(π τ / blend_ns)) / 2.
+  /// The force limit also slews at force_limit_n per blend_ns when it changes (ACTIVE ↔
+  /// DEGRADED).
   std::int64_t blend_ns = 50'000'000;
-  /// > 0 and < timeout_ns: a lower-priority source (standby controller) takes over once the
+  /// > 0 and < gap_ns: a lower-priority source (standby controller) takes over once the
   /// owner has sent no valid command for this long.
   std::int64_t takeover_ns = 3'000'000;
   /// A command for sample j < current_k − max_age_samples is stale.
@@ -97,25 +103,36 @@ struct Verdict {
 ///
 /// Commanded force = the last applied command clamped to the current limit: force_limit_n in
 /// ACTIVE, degraded_fraction × force_limit_n in DEGRADED. When the mode changes between
-/// ACTIVE and DEGRADED the limit slews linearly (force_limit_n per ramp_ns) to the new value,
-/// no step. In SAFE/STANDBY the limit stays at its value at the transition.
+/// ACTIVE and DEGRADED the limit slews linearly (force_limit_n per blend_ns) to the new
+/// value, no step. In SAFE/STANDBY the limit stays at its value at the transition.
 ///
 /// Applied force (Force):
 ///   - SAFE (local trip or Direct(SAFE)) and STANDBY, entered from ACTIVE/DEGRADED at t_s
-///     with force f_s being applied: f = f_s · max(0, 1 − (now − t_s)/ramp_ns), i.e. a linear
-///     ramp to 0 over ramp_ns, then 0. Switching between SAFE and STANDBY does not restart
-///     the ramp (Direct(SAFE) while SAFE changes nothing).
+///     with force f_s being applied: f = f_s (1 + cos(π (now − t_s)/release_ns)) / 2 for
+///     now − t_s < release_ns, then 0: a raised cosine, continuous in force and rate.
+///     Switching between SAFE and STANDBY does not restart the release (Direct(SAFE) while
+///     SAFE changes nothing but the kind of SAFE, see ride-through).
 ///   - ACTIVE/DEGRADED entered at t_e from SAFE/STANDBY (or at construction) with force f_e
-///     being applied: f = f_e + w · (cmd − f_e), w = clamp((now − t_e)/blend_ns, 0, 1), cmd
-///     the commanded force, then clamped to the limit. Engaging forgets the previous command
-///     (cmd = 0 until a command is applied), resets the watchdog (as if a command had been
-///     applied at t_e) and the takeover reference.
+///     being applied: f = f_e + w (cmd − f_e), w = (1 − cos(π min(1, (now − t_e)/blend_ns)))/2,
+///     cmd the commanded force, then clamped to the limit. Engaging forgets the previous
+///     command (cmd = f_e until a command is applied, so nothing moves before one comes),
+///     resets the watchdog (as if a command had been applied at t_e) and the takeover
+///     reference.
 ///
-/// Watchdog: in ACTIVE/DEGRADED, now − (last applied command's arrival, or t_e) >= timeout_ns
-/// trips to SAFE at `now` (sets tripped_at_ns()). Every method taking `now_ns` checks it
-/// first, so a late command cannot revive a guard that has timed out; Check() reports each
-/// trip exactly once. A trip is undone only by a Direct(ACTIVE/DEGRADED): forward directive
-/// changes, not a repeated directive, if a local trip must stick.
+/// Watchdog, in tiers, while ACTIVE/DEGRADED, with s = now − (last applied command's arrival,
+/// or t_e):
+///   - s >= gap_ns: a gap. The commanded force is held (rate and limit rules unchanged); the
+///     mode stays; GapBegan() reports it once; holding() is true until a command is applied.
+///   - s >= hold_ns: a local trip to SAFE at `now` (sets tripped_at_ns()); Check() reports it
+///     exactly once. Every method taking `now_ns` checks the tiers first, so a late command
+///     cannot revive a guard that has timed out except by the ride-through below.
+/// Ride-through: while releasing after a local trip (now − t_s < release_ns, the trip not
+/// confirmed by a Direct(SAFE)/Direct(STANDBY)), a valid command from the owner re-engages
+/// the mode held before the trip, blending from the force being applied (blend_ns), and is
+/// applied; RodeThrough() reports it once. An operator's or supervisor's SAFE never rides
+/// back: a Direct(SAFE) or Direct(STANDBY) during a local trip's release makes it directed
+/// (the release goes on unchanged). After the release has ended, only a
+/// Direct(ACTIVE/DEGRADED) engages.
 class ActuatorGuard {
  public:
   /// Validates `p` (throws std::invalid_argument, see Validate) and `initial`. An initial
@@ -138,13 +155,30 @@ class ActuatorGuard {
   void EndPeriod() noexcept;
 
   /// Local watchdog; call at least once per period. Returns true exactly once per local trip
-  /// to SAFE (no command applied for timeout_ns while ACTIVE/DEGRADED), even if the trip was
+  /// to SAFE (no command applied for hold_ns while ACTIVE/DEGRADED), even if the trip was
   /// detected by an earlier OnCommand/Force/Direct call.
   bool Check(std::int64_t now_ns) noexcept;
 
+  /// True exactly once per gap (no command applied for gap_ns while ACTIVE/DEGRADED), even if
+  /// the gap was detected by an earlier call. Call at least once per period.
+  bool GapBegan(std::int64_t now_ns) noexcept;
+
+  /// True exactly once per ride-through (a local trip's release undone by returning commands).
+  bool RodeThrough() noexcept;
+
+  /// In a gap: ACTIVE/DEGRADED and no command applied for gap_ns (as of the last call).
+  bool holding() const { return holding_; }
+  /// Gaps that began (each counted once, whether it ended in a command or a trip).
+  std::uint64_t gaps() const { return gaps_; }
+  /// Local trips undone by a ride-through.
+  std::uint64_t ride_throughs() const { return ride_throughs_; }
+  /// SAFE by a local trip that a returning command may still undo (see ride-through).
+  bool can_ride_through(std::int64_t now_ns) const;
+
   /// A directive from the supervisor or operator. ACTIVE/DEGRADED engage (blend) from
-  /// SAFE/STANDBY or change the limit (slew) between each other; SAFE/STANDBY ramp to 0. A
-  /// value outside the enum is treated as SAFE.
+  /// SAFE/STANDBY or change the limit (slew) between each other; SAFE/STANDBY release to 0
+  /// (and make a local trip's release directed: no ride-through). A value outside the enum is
+  /// treated as SAFE.
   void Direct(Mode m, std::int64_t now_ns) noexcept;
 
   Mode mode() const { return mode_; }
@@ -195,7 +229,7 @@ class ActuatorGuard {
   std::int64_t watchdog_ref_ns_;  ///< last applied command or engagement
   std::int64_t owner_ref_ns_;     ///< owner's last valid command or engagement
 
-  std::int64_t transition_ns_;  ///< start of the current blend or ramp
+  std::int64_t transition_ns_;  ///< start of the current blend or release
   double held_n_ = 0.0;         ///< force being applied at transition_ns_
 
   double limit_from_n_;
@@ -204,6 +238,13 @@ class ActuatorGuard {
 
   bool clamped_ = false;
   bool trip_pending_ = false;
+  bool local_trip_ = false;       ///< SAFE by the watchdog, not (yet) confirmed by a directive
+  Mode mode_before_trip_ = Mode::kActive;
+  bool holding_ = false;
+  bool gap_pending_ = false;
+  bool ride_pending_ = false;
+  std::uint64_t gaps_ = 0;
+  std::uint64_t ride_throughs_ = 0;
   std::int64_t tripped_at_ns_ = -1;
 
   std::array<std::uint64_t, static_cast<std::size_t>(Reject::kCount)> rejected_{};

@@ -19,8 +19,11 @@ struct MonitorParams {
   double spike_mps2 = 1.0;
   /// >= 2: this many consecutive samples with bit-identical accel, disp and vel: stuck.
   int stuck_samples = 50;
-  /// > 0: no sample for this long is a gap.
+  /// > 0: no sample for this long is a gap: the controller holds (the hold tier).
   std::int64_t gap_ns = 5'000'000;
+  /// >= gap_ns: a gap that lasts this long is a lost stream (a fault that needs readmission);
+  /// a shorter one is ridden through and the stream is trusted again at its next sample.
+  std::int64_t hold_ns = 50'000'000;
   /// >= 0: after any fault, this long without a fault before the stream is trusted again.
   std::int64_t readmit_ns = 200'000'000;
 };
@@ -82,11 +85,15 @@ inline constexpr std::uint64_t kSpikeWindowSamples = 10;
 /// stream is not trusted: the caller decides (the controller holds while !trusted()).
 ///
 /// Gap: now − arrival of the last sample >= gap_ns. CheckGap (or Check, for a late sample
-/// when CheckGap missed it) counts it once; it lasts until the next sample arrives.
+/// when CheckGap missed it) counts it once; it lasts until the next sample arrives. A gap that
+/// reaches hold_ns is a lost stream: CheckLost reports it once (or Check, for a sample that
+/// ends a silence of hold_ns or more that CheckLost missed); lost() is true until the next
+/// sample arrives.
 ///
 /// Readmission: the last fault time is the arrival of the last faulty sample, or the arrival
-/// of the sample that ended a gap. trusted(now) requires at least one sample, no current
-/// fault (the last sample clean, no gap at `now`) and now − last fault time >= readmit_ns.
+/// of the sample that ended a lost stream (a gap shorter than hold_ns is no fault: it is
+/// ridden through). trusted(now) requires at least one sample, no current fault (the last
+/// sample clean, no gap at `now`) and now − last fault time >= readmit_ns.
 class MeasurementMonitor {
  public:
   /// Validates `p` (throws std::invalid_argument, see Validate).
@@ -98,6 +105,15 @@ class MeasurementMonitor {
   /// Call when no sample arrived (e.g. a wait timed out): returns true once when a gap begins
   /// (now − last sample arrival >= gap_ns). False before the first sample.
   bool CheckGap(std::int64_t now_ns) noexcept;
+
+  /// Call when no sample arrived: returns true once when a gap reaches hold_ns (the stream is
+  /// lost). Detects the gap too if CheckGap has not.
+  bool CheckLost(std::int64_t now_ns) noexcept;
+
+  /// The current gap has lasted hold_ns; false again once a sample arrives.
+  bool lost() const { return lost_; }
+  /// Lost streams (gaps that reached hold_ns).
+  std::uint64_t losses() const { return losses_; }
 
   /// At least one sample seen, no fault now (including a gap at now_ns) and none within the
   /// last readmit_ns.
@@ -118,7 +134,7 @@ class MeasurementMonitor {
  private:
   SampleFault Classify(const SampleIn& s) const;
   bool SameValues(const SampleIn& s) const;
-  void RaiseGap(std::int64_t now_ns);
+  void RaiseGap();
 
   MonitorParams p_;
 
@@ -133,6 +149,8 @@ class MeasurementMonitor {
 
   SampleFault last_fault_ = SampleFault::kNone;
   bool in_gap_ = false;
+  bool lost_ = false;
+  std::uint64_t losses_ = 0;
   std::int64_t last_fault_ns_ = -1;
   std::array<std::uint64_t, static_cast<std::size_t>(SampleFault::kCount)> counts_{};
 };

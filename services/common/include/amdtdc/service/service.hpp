@@ -7,11 +7,13 @@
 #include <mutex>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include "amdtdc/common/alloc_counter.hpp"
 #include "amdtdc/config/scenario.hpp"
+#include "amdtdc/safety/alarms.hpp"
 #include "amdtdc/transport/messages.hpp"
 #include "amdtdc/transport/participant.hpp"
 
@@ -147,8 +149,18 @@ class EventPublisher {
                  std::int64_t repeat_ns = 50'000'000);
   /// Sends alarm `code` unless the same code was sent less than `repeat` ago. Returns true if sent.
   /// t_s: simulated time of the alarm if not k × dt (e.g. a gap that began after sample k).
-  bool Alarm(std::uint64_t k, const std::string& code, double value, const std::string& detail,
+  bool Alarm(std::uint64_t k, safety::Alarm code, double value, const std::string& detail,
              double t_s = -1.0);
+  /// As Alarm, but the text comes from `detail()`, called only when the alarm is actually
+  /// sent: a condition that lasts (SAFE, saturated, bad samples) formats nothing, and so
+  /// allocates nothing, in the periods between repetitions.
+  template <typename Detail>
+  bool AlarmWith(std::uint64_t k, safety::Alarm code, double value, Detail&& detail,
+                 double t_s = -1.0) {
+    if (!Claim(safety::AlarmName(code))) return false;
+    SendAlarm(k, safety::AlarmName(code), value, detail(), t_s);
+    return true;
+  }
   void Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
                   const std::string& code, const std::string& detail);
   void Send(transport::EventMsg e);
@@ -156,6 +168,10 @@ class EventPublisher {
   int MatchedReaders() const { return writer_->MatchedReaders(); }
 
  private:
+  /// True (and the repeat window restarted) if `code` may be sent now.
+  bool Claim(std::string_view code);
+  void SendAlarm(std::uint64_t k, const char* code, double value, std::string detail, double t_s);
+
   std::unique_ptr<transport::Writer<transport::EventMsg>> writer_;
   std::string source_;
   double dt_s_;
