@@ -4,6 +4,8 @@
 #   deploy/bench.sh        the core: plant + controller step, Fig. 5 sweep, wind generation
 #   deploy/bench.sh loop   the distributed loop: bare Fast DDS ping-pong, then amdtdc realtime
 #                          60 s and lockstep 20 s on the paper preset (LOOP_SECONDS overrides 60)
+#   deploy/bench.sh mainjob  the main job (deploy/run.sh's launch) 5 times (MAINJOB_RUNS) beside
+#                          the offline simulation of the same scenario and duration
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
@@ -86,6 +88,45 @@ loop() {
   rm -rf "$out"
 }
 
+# The main job against offline: per run, SAFE transitions and the normalised peak and RMS beside
+# the offline simulation's (targets: zero SAFE, peak ≤ 1.5 ×, RMS ≤ 1.3 × offline; aim 1.1 ×).
+mainjob() {
+  local runs="${MAINJOB_RUNS:-5}" seconds=60 out
+  out=$(mktemp -d)
+  build/bin/amdtdc simulate --config deploy/scenarios/paper-5dof.yaml --set sim.duration_s=$seconds \
+    --out "$out/offline" >/dev/null 2>&1
+  for i in $(seq 1 "$runs"); do
+    build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
+      --duration $seconds --no-figures --domain 96 --out "$out/rt$i" >/dev/null 2>&1 || true
+  done
+  python3 - "$out" "$runs" <<'PY'
+import json, sys
+out, runs = sys.argv[1], int(sys.argv[2])
+off = json.load(open(f"{out}/offline/summary.json"))
+op, orms = off["normalized_peak_accel"], off["normalized_rms_accel"]
+print("| run (60 s, paper preset) | SAFE transitions | DEGRADED transitions | late / lost | normalised peak (× offline) | normalised RMS (× offline) | met |")
+print("|---|---|---|---|---|---|---|")
+print(f"| offline `amdtdc simulate` | — | — | — | {op:.4f} | {orms:.4f} | — |")
+total_safe, ok_all = 0, True
+for i in range(1, runs + 1):
+    try:
+        s = json.load(open(f"{out}/rt{i}/summary.json"))
+    except (OSError, ValueError):
+        print(f"| realtime {i} | — | — | — | run failed | — | NO |"); ok_all = False; continue
+    tr = s.get("supervisor", {}).get("transitions", [])
+    safe = sum(1 for t in tr if t["to"] == "SAFE"); deg = sum(1 for t in tr if t["to"] == "DEGRADED")
+    total_safe += safe
+    p, r = s["normalized_peak_accel"], s["normalized_rms_accel"]
+    loop = s.get("loop", {})
+    ok = safe == 0 and p <= 1.5 * op and r <= 1.3 * orms
+    ok_all &= ok
+    print(f"| realtime {i} | {safe} | {deg} | {loop.get('late_commands', '?')} / {loop.get('lost_commands', '?')} | "
+          f"{p:.4f} ({p / op:.2f} ×) | {r:.4f} ({r / orms:.2f} ×) | {'yes' if ok else 'NO'} |")
+print(f"\nSAFE transitions in all {runs} runs: {total_safe}; every run within its targets: {'yes' if ok_all else 'NO'}")
+PY
+  rm -rf "$out"
+}
+
 {
   echo
   echo "## $(date -u '+%Y-%m-%d %H:%M UTC') — \`deploy/bench.sh $what\`"
@@ -95,6 +136,7 @@ loop() {
   case "$what" in
     core) core ;;
     loop) loop ;;
-    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core or loop" >&2; exit 2 ;;
+    mainjob) mainjob ;;
+    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop or mainjob" >&2; exit 2 ;;
   esac
 } | tee -a bench/RESULTS.md

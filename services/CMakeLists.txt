@@ -15,8 +15,9 @@ endfunction()
 amdtdc_add_service(NAME plant SOURCES plant/main.cpp plant/plant_service.cpp plant/record.cpp)
 amdtdc_add_service(NAME sensor SOURCES sensor/main.cpp)
 amdtdc_add_service(NAME controller SOURCES controller/main.cpp)
+target_link_libraries(amdtdc-controller PRIVATE amdtdc::loop)
 amdtdc_add_service(NAME wind SOURCES wind/main.cpp)
-amdtdc_add_service(NAME supervisor SOURCES supervisor/main.cpp supervisor/machine.cpp)
+amdtdc_add_service(NAME supervisor SOURCES supervisor/main.cpp)
 amdtdc_add_service(NAME recorder SOURCES recorder/main.cpp recorder/recorder_service.cpp)
 target_link_libraries(amdtdc-recorder PRIVATE amdtdc::record)
 
@@ -26,7 +27,3 @@ amdtdc_add_test(NAME service_test LABEL unit
   SOURCES common/tests/deadline_counter_test.cpp
   LIBS amdtdc::service)
 
-amdtdc_add_test(NAME supervisor_test LABEL unit
-  SOURCES supervisor/tests/machine_test.cpp supervisor/machine.cpp
-  LIBS amdtdc::safety)
-target_include_directories(supervisor_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/supervisor)

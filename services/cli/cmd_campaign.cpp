@@ -22,6 +22,9 @@ struct Row {
   const char* fault;       ///< with T for the injection time, e.g. "controller:kill@T"
   bool standby = false;
   const char* expect;      ///< the documented outcome, for the table
+  /// > 0: the row's own run length, the fault at its middle (the ridden-through stall rows
+  /// run as long as the main job, so that their normalised peak is on its scale).
+  double duration_s = 0;
 };
 
 const Row kRows[] = {
@@ -30,25 +33,25 @@ const Row kRows[] = {
     {"controller-stop", "controller:stop@T+0.5", false,
      "as controller-kill; control resumes after SIGCONT"},
     {"controller-stall-30ms", "controller:stop@T+0.03", false,
-     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"plant-stall-30ms", "plant:stop@T+0.03", false,
-     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"sensor-stall-30ms", "sensor:stop@T+0.03", false,
-     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"wind-stall-30ms", "wind:stop@T+0.03", false,
-     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"supervisor-stall-30ms", "supervisor:stop@T+0.03", false,
-     "ridden through: no SAFE, stable, normalised peak ≤ 0.2"},
+     "ridden through: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"plant-stall-500ms", "plant:stop@T+0.5", false,
      "actuator SAFE ≤ hold_s + 10 ms after the last valid command; back to ACTIVE after"},
     {"sensor-stall-500ms", "sensor:stop@T+0.5", false,
      "actuator SAFE ≤ hold_s + 10 ms after the last valid command; back to ACTIVE after"},
     {"wind-stall-500ms", "wind:stop@T+0.5", false,
-     "the wind is buffered ahead: no SAFE, stable, normalised peak ≤ 0.2"},
+     "the wind is buffered ahead: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"supervisor-stall-500ms", "supervisor:stop@T+0.5", false,
-     "the loop runs on without it: no SAFE, stable, normalised peak ≤ 0.2"},
+     "the loop runs on without it: no SAFE, stable, normalised peak ≤ 0.2", 60.0},
     {"controller-restart", "controller:restart@T", false,
-     "SAFE, then resumes after the restart with a force step ≤ 5 % of the limit"},
+     "DEGRADED (ridden through if it is back within the release) or SAFE, then resumes with a force step ≤ 5 % of the limit"},
     {"standby-takeover", "controller:kill@T", true,
      "the hot standby takes over ≤ 10 ms, force step ≤ 5 % of the limit, actuator not tripped"},
     {"sensor-dropout", "sensor:dropout@T+1", false,
@@ -129,7 +132,8 @@ std::vector<std::string> Check(const Row& row, const LaunchReport& r) {
     safe_in_time();
     need(f.recovered_at_s >= 0, "not back to ACTIVE after the stall");
   } else if (name == "controller-restart") {
-    need(f.mode_reached == "SAFE", "not SAFE while the controller was down");
+    need(f.mode_reached == "SAFE" || f.mode_reached == "DEGRADED",
+         "neither DEGRADED nor SAFE while the controller was down");
     need(f.recovered_at_s >= 0, "control did not resume after the restart");
     need(f.max_force_step_n <= 0.05 * limit, "force step above 5 % of the force limit");
   } else if (name == "standby-takeover") {
@@ -209,7 +213,7 @@ int FaultCampaign(const CampaignOptions& o) {
          "recovered_at_s,max_force_step_n,late,lost,rejected,pass,failed_bounds\n";
   md << "# Fault campaign\n\n"
      << "Scenario `" << o.scenario.config << "`, realtime, each fault injected at t = " << o.at_s
-     << " s of a " << duration << " s run.\n\n"
+     << " s of a " << duration << " s run (the ridden-through stall rows: at 30 s of 60 s).\n\n"
      << "| fault | detection (ms) | detected by | mode reached | peak force after (kN) | "
         "recovered at (s) | max force step (N) | late / lost / rejected | within bounds |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
@@ -221,12 +225,12 @@ int FaultCampaign(const CampaignOptions& o) {
     LaunchOptions lo;
     lo.scenario = scenario;
     lo.mode = "realtime";
-    lo.duration_s = duration;
+    lo.duration_s = row.duration_s > 0 ? row.duration_s : duration;
     lo.out = (dir / row.name).string();
     lo.domain = o.domain;
     lo.figures = false;
     lo.standby = row.standby;
-    lo.faults = {Fault(row, o.at_s)};
+    lo.faults = {Fault(row, row.duration_s > 0 ? row.duration_s / 2 : o.at_s)};
     lo.report = &report;
     std::vector<std::string> bad;
     try {

@@ -128,6 +128,7 @@ void FaultRun::Poll(double t_s, ProcessGroup& group,
           }
         } else if (f.kind == Kind::kStop) {
           group.Signal(name, SIGSTOP);
+          i.stopped_at = std::chrono::steady_clock::now();
         } else if (f.kind == Kind::kRestart) {
           group.Restart(name);
         }
@@ -146,7 +147,8 @@ void FaultRun::Poll(double t_s, ProcessGroup& group,
       events.Write(e);
     }
     if (f.kind == Kind::kStop && i.done && !i.continued &&
-        t_s >= i.injected_at_s + f.duration_s) {
+        std::chrono::steady_clock::now() - i.stopped_at >=
+            std::chrono::duration<double>(f.duration_s)) {
       i.continued = true;
       group.Signal(ProcessName(f.target), SIGCONT);
     }

@@ -85,6 +85,9 @@ class FaultRun {
     bool announced = false;
     bool done = false;
     bool continued = false;
+    /// When a stop was injected, on the wall clock: its duration is wall time, since a stopped
+    /// plant stops the simulated clock too.
+    std::chrono::steady_clock::time_point stopped_at{};
   };
   void WriteTransitions(JsonWriter& j) const;
   void WriteFaults(JsonWriter& j) const;

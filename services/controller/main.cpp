@@ -1,5 +1,5 @@
-// amdtdc-controller: the TDC law (libs/control) on the measurement stream, one command per
-// sample, behind a plausibility monitor (libs/safety). Run twice, as `--role primary` and
+// amdtdc-controller: a DDS adapter around loop::ControllerCore (libs/loop): the TDC law on the
+// measurement stream behind a plausibility monitor, with the hold tiers and readmission. Run twice, as `--role primary` and
 // `--role standby`, for a hot standby: both compute every command; the actuator applies the
 // standby's only when the primary has fallen silent (docs/safety.md).
 #include <spdlog/spdlog.h>
@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "amdtdc/common/realtime.hpp"
-#include "amdtdc/control/tdc.hpp"
+#include "amdtdc/loop/controller_core.hpp"
 #include "amdtdc/safety/measurement_monitor.hpp"
 #include "amdtdc/service/service.hpp"
 #include "amdtdc/sim/setup.hpp"
@@ -45,8 +45,7 @@ class ControllerService {
             transport::kDirectiveTopic, transport::profile::kDirectiveReader)),
         heartbeat_(participant_, o.name, counters_),
         events_(participant_, o.name, scenario.sim.dt_s),
-        controller_(setup.tdc),
-        monitor_(MonitorFrom(scenario)),
+        core_(setup.tdc, MonitorFrom(scenario)),
         deadline_(std::llround(scenario.sim.dt_s * 1e9)),
         gap_ms_(scenario.safety.measurement_gap_s * 1e3),
         hold_ms_(scenario.safety.hold_s * 1e3) {}
@@ -74,18 +73,23 @@ class ControllerService {
         OnSilence();
         continue;
       }
-      // Every waiting sample is judged; only the newest is answered: after a stall of this
-      // process, a backlog of stale samples would only make stale commands.
+      // Every waiting sample is judged; only the newest is answered (ControllerCore): after
+      // a stall of this process, a backlog of stale samples would only make stale commands.
       bool have = false;
-      safety::SampleVerdict verdict;
+      std::int64_t judged_at = 0;
       while (input_->Take(in)) {
-        if (have) ++skipped_;
-        verdict = Judge(in);
+        judged_at = Judge(in);
         newest_ = in;
         have = true;
       }
       if (have) {
-        Answer(newest_, verdict, cmd);
+        const loop::CommandOut c = core_.Answer(judged_at);
+        cmd.k = c.k;
+        cmd.force_n = c.force_n;
+        cmd.mode = c.mode;
+        cmd.t_plant_ns = newest_.t_plant_ns;
+        cmd.t_sensor_ns = newest_.t_publish_ns;
+        cmd.source = source_;
         cmd.t_publish_ns = rt::MonotonicNs();
         output_->Write(cmd);
         counters_.samples_out.fetch_add(1, std::memory_order_relaxed);
@@ -98,106 +102,63 @@ class ControllerService {
         if (service::StopDirected(*directives_, o_.name)) break;
       }
     }
-    if (skipped_ > 0) {
+    if (core_.skipped() > 0) {
       spdlog::info("{} measurements were skipped for a newer one (this process was stalled)",
-                   skipped_);
+                   core_.skipped());
     }
     return 0;
   }
 
  private:
-  /// No measurement within half the gap time: a gap once it lasts safety.measurement_gap_s
-  /// (the controller holds: it has nothing to answer, and the actuator holds the last force),
-  /// a lost stream once it lasts safety.hold_s.
+  /// No measurement within half the gap time: the core says whether the silence is a gap (the
+  /// controller holds: it has nothing to answer, and the actuator holds the last force) or a
+  /// lost stream.
   void OnSilence() {
     const std::int64_t now = rt::MonotonicNs();
     counters_.deadline_missed.store(deadline_.Total(now), std::memory_order_relaxed);
     // Lockstep runs on sample time: a pause of the wall clock is not a gap.
     if (o_.pacing == service::Pacing::kLockstep) return;
-    monitor_.CheckGap(now);
-    monitor_.CheckLost(now);
-    if (monitor_.active() != safety::SampleFault::kGap) return;
+    const std::optional<safety::Alarm> alarm = core_.OnSilence(now);
+    if (!alarm) return;
     // The gap's time: the last sample's plus the silence since it arrived.
     const double t_s = static_cast<double>(last_k_) * dt_s_ +
                        static_cast<double>(now - last_arrival_ns_) * 1e-9;
     const double silent_ms = static_cast<double>(now - last_arrival_ns_) * 1e-6;
-    if (monitor_.lost()) {
-      events_.AlarmWith(last_k_, safety::Alarm::kMeasurementLost, silent_ms, [&] {
-        return "no measurement for " + Format(hold_ms_) + " ms: is amdtdc-sensor running?";
-      }, t_s);
-    } else {
-      events_.AlarmWith(last_k_, safety::Alarm::kMeasurementGap, silent_ms, [&] {
-        return "no measurement for " + Format(gap_ms_) + " ms: holding (up to " +
-               Format(hold_ms_) + " ms)";
-      }, t_s);
-    }
-    resync_ = true;
+    events_.AlarmWith(last_k_, *alarm, silent_ms, [&](service::EventText& t) {
+      if (*alarm == safety::Alarm::kMeasurementLost) {
+        t.Format("no measurement for {:.3g} ms: is amdtdc-sensor running?", hold_ms_);
+      } else {
+        t.Format("no measurement for {:.3g} ms: holding (up to {:.3g} ms)", gap_ms_, hold_ms_);
+      }
+    }, t_s);
   }
 
-  /// Judges one arriving measurement (every one, even those not answered): the monitor, the
-  /// counters and the alarm of a faulty sample.
-  safety::SampleVerdict Judge(const transport::MeasurementMsg& m) {
+  /// Judges one arriving measurement (every one, even those not answered): counters, the
+  /// monitor, and the alarm of a faulty sample. Returns the time it was judged at (sample
+  /// time in lockstep, where the monitor judges gaps by sample number).
+  std::int64_t Judge(const transport::MeasurementMsg& m) {
     const std::int64_t now = rt::MonotonicNs();
     deadline_.OnSample(now);
     counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
     counters_.k.store(m.k, std::memory_order_relaxed);
     last_k_ = m.k;
     last_arrival_ns_ = now;
-    const safety::SampleVerdict v = monitor_.Check(
-        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, JudgedAt(m, now));
+    const std::int64_t at = o_.pacing == service::Pacing::kLockstep
+                                ? static_cast<std::int64_t>(m.k) * std::llround(dt_s_ * 1e9)
+                                : now;
+    const safety::SampleVerdict v = core_.Judge(
+        {m.k, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n, m.quality}, at);
     if (!v.usable) {
       counters_.rejected.fetch_add(1, std::memory_order_relaxed);
       if (const auto alarm = safety::AlarmOf(v.fault)) {
-        events_.AlarmWith(m.k, *alarm, m.accel_mps2, [&] {
-          const std::string what = safety::SampleFaultName(v.fault);
-          return "measurement of sample " + std::to_string(m.k) + " is " + what + " (accel " +
-                 Format(m.accel_mps2) + " m/s²): command held";
+        events_.AlarmWith(m.k, *alarm, m.accel_mps2, [&](service::EventText& t) {
+          t.Format("measurement of sample {} is {} (accel {:.3g} m/s²): command held", m.k,
+                   safety::SampleFaultName(v.fault), m.accel_mps2);
         });
       }
     }
-    return v;
+    return at;
   }
-
-  /// Lockstep runs on sample time: the monitor judges gaps by sample number there.
-  std::int64_t JudgedAt(const transport::MeasurementMsg& m, std::int64_t now) const {
-    return o_.pacing == service::Pacing::kLockstep
-               ? static_cast<std::int64_t>(m.k) * std::llround(dt_s_ * 1e9)
-               : now;
-  }
-
-  /// Measurement k → command k. An implausible measurement is answered by holding the last
-  /// command; a stream not yet trusted again after a fault (readmission, docs/safety.md) by
-  /// holding the force acting at the sample; both flagged hold (mode 1).
-  void Answer(const transport::MeasurementMsg& m, const safety::SampleVerdict& v,
-              transport::CommandMsg& cmd) {
-    cmd.k = m.k;
-    cmd.t_plant_ns = m.t_plant_ns;
-    cmd.t_sensor_ns = m.t_publish_ns;
-    cmd.source = source_;
-    cmd.mode = 1;
-    if (!v.usable) {
-      cmd.force_n = state_.last_command_n;
-      return;
-    }
-    if (!monitor_.trusted(JudgedAt(m, last_arrival_ns_))) {
-      cmd.force_n = m.applied_force_n;
-      state_.last_command_n = cmd.force_n;
-      resync_ = true;
-      return;
-    }
-    // After a gap or a restart, take up from the force acting at this sample (the
-    // time-aligned pair), so that the paper's form also resumes without a jump.
-    if (resync_) {
-      state_.last_command_n = m.applied_force_n;
-      resync_ = false;
-    }
-    cmd.force_n = controller_.Update(
-        state_, control::Measurement{static_cast<std::int64_t>(m.k), m.disp_m, m.vel_mps,
-                                     m.accel_mps2, m.applied_force_n});
-    cmd.mode = 0;
-  }
-
-  static std::string Format(double v) { return fmt::format("{:.3g}", v); }
 
   const service::ServiceOptions& o_;
   double dt_s_;
@@ -209,17 +170,13 @@ class ControllerService {
   service::Counters counters_;
   service::HeartbeatPublisher heartbeat_;
   service::EventPublisher events_;
-  const control::TdcController controller_;
-  control::TdcState state_;
-  safety::MeasurementMonitor monitor_;
+  loop::ControllerCore core_;
   service::DeadlineCounter deadline_;
   double gap_ms_;
   double hold_ms_;
   transport::MeasurementMsg newest_{};
-  std::uint64_t skipped_ = 0;
   std::uint64_t last_k_ = 0;
   std::int64_t last_arrival_ns_ = 0;
-  bool resync_ = true;
 };
 
 }  // namespace

@@ -20,8 +20,8 @@ constexpr std::int64_t kLockstepTimeoutNs = 10'000'000'000;
 constexpr double kLatencyBinUs = 10.0;
 constexpr std::size_t kLatencyBins = 2000;
 
-/// Nanoseconds as milliseconds for a message, to 3 significant digits (0.5 ms stays 0.5).
-std::string FormatMs(double ns) { return fmt::format("{:.3g}", ns * 1e-6); }
+/// Nanoseconds as milliseconds, for a message (printed with {:.3g}: 0.5 ms stays 0.5).
+double Ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 
 }  // namespace
 
@@ -75,7 +75,7 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
   safety::Validate(guard_params_);
 }
 
-void PlantService::NoteMode(std::uint64_t k, const std::string& code, const std::string& detail) {
+void PlantService::NoteMode(std::uint64_t k, std::string_view code, std::string_view detail) {
   const safety::Mode m = guard_->mode();
   counters_.mode.store(static_cast<std::uint8_t>(m), std::memory_order_relaxed);
   if (m == reported_mode_) return;
@@ -95,8 +95,12 @@ void PlantService::TakeDirectives(std::uint64_t k, std::int64_t now_ns) {
     if (d.kind != transport::DirectiveKind::kActuatorMode) continue;
     guard_->Direct(static_cast<safety::Mode>(d.mode), now_ns);
     // A latched SAFE is carried in the heartbeat, for a supervisor that restarts.
-    counters_.SetDetail(guard_->mode() == safety::Mode::kSafe ? d.reason : std::string());
-    NoteMode(k, "directive", "directed by the supervisor: " + d.reason);
+    const bool safe = guard_->mode() == safety::Mode::kSafe;
+    counters_.latched.store(safe && d.latched, std::memory_order_relaxed);
+    counters_.SetDetail(safe ? d.reason : std::string());
+    service::EventText text;
+    text.Format("directed by the supervisor: {}", d.reason);
+    NoteMode(k, "directive", text.view());
   }
 }
 
@@ -110,9 +114,9 @@ safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint6
   if (v.reject != safety::Reject::kNone) {
     counters_.rejected.fetch_add(1, std::memory_order_relaxed);
     if (const auto alarm = safety::AlarmOf(v.reject)) {
-      events_.AlarmWith(k, *alarm, cmd.force_n, [&] {
-        return "command for sample " + std::to_string(cmd.k) + " rejected (" +
-               safety::RejectName(v.reject) + ") at sample " + std::to_string(k);
+      events_.AlarmWith(k, *alarm, cmd.force_n, [&](service::EventText& t) {
+        t.Format("command for sample {} rejected ({}) at sample {}", cmd.k,
+                 safety::RejectName(v.reject), k);
       });
     }
   } else {
@@ -120,11 +124,11 @@ safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint6
   }
   if (v.took_over) {
     const bool standby = cmd.source == 1;
-    events_.Send({"", 0, 0, k, static_cast<double>(k) * setup_.dt_s, transport::EventKind::kInfo,
-                  standby ? "standby_takeover" : "primary_regained", 0, 0,
-                  static_cast<double>(cmd.source),
-                  standby ? "the hot-standby controller's commands are applied"
-                          : "the primary controller's commands are applied again"});
+    events_.Info(k, static_cast<double>(k) * setup_.dt_s,
+                 standby ? "standby_takeover" : "primary_regained",
+                 standby ? "the hot-standby controller's commands are applied"
+                         : "the primary controller's commands are applied again",
+                 static_cast<double>(cmd.source));
     spdlog::warn("sample {}: {} controller owns the actuator", k, standby ? "standby" : "primary");
   }
   if (v.applied) period_source_ = cmd.source;
@@ -142,31 +146,35 @@ void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantO
     ++missed_count_;
     const std::uint64_t oldest = missed_k_[missed_count_ % kMissWindow];
     if (missed_count_ >= kMissWindow && k - oldest < kMissSpan) {
-      events_.AlarmWith(k, safety::Alarm::kCommandMissing, static_cast<double>(kMissWindow), [] {
-        return std::to_string(kMissWindow) + " of the last " + std::to_string(kMissSpan) +
-               " samples had no command by the end of their period (delayed or lost)";
-      });
+      events_.AlarmWith(k, safety::Alarm::kCommandMissing, static_cast<double>(kMissWindow),
+                        [](service::EventText& t) {
+                          t.Format("{} of the last {} samples had no command by the end of "
+                                   "their period (delayed or lost)",
+                                   kMissWindow, kMissSpan);
+                        });
     }
   }
   const std::int64_t last = guard_->last_valid_ns();
   const double silent_ms = last < 0 ? -1.0 : static_cast<double>(now_ns - last) * 1e-6;
   // The tiers (docs/safety.md): a gap holds the force, the hold time trips to SAFE.
   if (guard_->GapBegan(now_ns)) {
-    events_.AlarmWith(k, safety::Alarm::kCommandGap, silent_ms, [&] {
-      return "no valid command for " + FormatMs(guard_params_.gap_ns) +
-             " ms: holding the last force for up to " + FormatMs(guard_params_.hold_ns) + " ms";
+    events_.AlarmWith(k, safety::Alarm::kCommandGap, silent_ms, [&](service::EventText& t) {
+      t.Format("no valid command for {:.3g} ms: holding the last force for up to {:.3g} ms",
+               Ms(guard_params_.gap_ns), Ms(guard_params_.hold_ns));
     });
   }
   if (guard_->Check(now_ns)) {
-    NoteMode(k, "command_timeout",
-             "no valid command for " + FormatMs(guard_params_.hold_ns) +
-                 " ms: releasing the force over " + FormatMs(guard_params_.release_ns) + " ms");
+    service::EventText text;
+    text.Format("no valid command for {:.3g} ms: releasing the force over {:.3g} ms",
+                Ms(guard_params_.hold_ns), Ms(guard_params_.release_ns));
+    NoteMode(k, "command_timeout", text.view());
   }
   if (guard_->mode() == safety::Mode::kSafe && guard_->tripped_at_ns() >= 0 &&
       (last < 0 || now_ns - last >= guard_params_.hold_ns)) {
-    events_.AlarmWith(k, safety::Alarm::kCommandTimeout, silent_ms, [&] {
-      return "no valid command for " + FormatMs(guard_params_.hold_ns) +
-             " ms: the actuator is SAFE (is amdtdc-controller running?)";
+    events_.AlarmWith(k, safety::Alarm::kCommandTimeout, silent_ms, [&](service::EventText& t) {
+      t.Format("no valid command for {:.3g} ms: the actuator is SAFE (is amdtdc-controller "
+               "running?)",
+               Ms(guard_params_.hold_ns));
     });
   }
   // Commands the transport refused (CRC mismatch: corrupted on the way).
@@ -182,9 +190,10 @@ void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantO
     ++saturated_run_;
     const double saturated_s = static_cast<double>(saturated_run_) * setup_.dt_s;
     if (saturated_s >= safety_.saturation_alarm_s) {
-      events_.AlarmWith(k, safety::Alarm::kForceSaturated, saturated_s, [&] {
-        return "the force has been at its limit for " + FormatMs(saturated_s * 1e9) + " ms";
-      });
+      events_.AlarmWith(k, safety::Alarm::kForceSaturated, saturated_s,
+                        [&](service::EventText& t) {
+                          t.Format("the force has been at its limit for {:.3g} s", saturated_s);
+                        });
     }
   } else {
     saturated_run_ = 0;
@@ -204,17 +213,15 @@ void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantO
                        ? diverging_run_ + 1
                        : 0;
   if (static_cast<double>(diverging_run_) * setup_.dt_s >= 0.1) {
-    events_.AlarmWith(k, safety::Alarm::kDivergence, out.accel_mps2, [&] {
-      return fmt::format("top-floor acceleration beyond {:.3g} × the uncontrolled envelope",
-                         safety_.divergence_factor);
+    events_.AlarmWith(k, safety::Alarm::kDivergence, out.accel_mps2, [&](service::EventText& t) {
+      t.Format("top-floor acceleration beyond {:.3g} × the uncontrolled envelope",
+               safety_.divergence_factor);
     });
   }
   if (wind_missing_ != wind_missing_seen_) {
     wind_missing_seen_ = wind_missing_;
-    events_.AlarmWith(k, safety::Alarm::kWindMissing, static_cast<double>(wind_missing_), [] {
-      return std::string(
-          "no wind load for this sample: holding the last one (is amdtdc-wind running?)");
-    });
+    events_.Alarm(k, safety::Alarm::kWindMissing, static_cast<double>(wind_missing_),
+                  "no wind load for this sample: holding the last one (is amdtdc-wind running?)");
   }
 }
 
@@ -508,9 +515,8 @@ int PlantService::Run() {
     RunRealtime();
   }
   UpdateLatencyStats();
-  events_.Send({"", 0, 0, counters_.k.load(), static_cast<double>(counters_.k.load()) * setup_.dt_s,
-                transport::EventKind::kInfo, "loop_finished", 0, 0, 0.0,
-                "the plant ran its last step"});
+  events_.Info(counters_.k.load(), static_cast<double>(counters_.k.load()) * setup_.dt_s,
+               "loop_finished", "the plant ran its last step");
   counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
   counters_.rejected.fetch_add(static_cast<std::uint64_t>(state_.rejected_commands));
   if (guard_->standby_ignored() > 0) {

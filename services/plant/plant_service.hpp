@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <memory>
+#include <string_view>
 #include <vector>
 
 #include "amdtdc/safety/actuator_guard.hpp"
@@ -54,7 +55,7 @@ class PlantService {
   /// Once per period: the guard's watchdog, saturation, divergence, wind, corrupt commands.
   void Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out, const double* wind,
              bool on_time);
-  void NoteMode(std::uint64_t k, const std::string& code, const std::string& detail);
+  void NoteMode(std::uint64_t k, std::string_view code, std::string_view detail);
   /// The guard's clock never goes back (a command taken after its period is later than the
   /// next period's scheduled start).
   std::int64_t GuardTime(std::int64_t t) { return guard_clock_ = std::max(guard_clock_, t); }

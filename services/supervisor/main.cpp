@@ -9,7 +9,7 @@
 
 #include "amdtdc/common/realtime.hpp"
 #include "amdtdc/service/service.hpp"
-#include "machine.hpp"
+#include "amdtdc/safety/supervisor_machine.hpp"
 
 namespace {
 
@@ -17,7 +17,6 @@ using namespace amdtdc;
 using safety::Mode;
 const char* const kServices[] = {"wind", "plant", "sensor", "controller"};
 const char* const kOptional[] = {"controller-standby", "recorder"};
-constexpr const char* kLatchedPrefix = "[latched] ";
 
 struct Tracked {
   transport::HeartbeatMsg last;
@@ -55,9 +54,12 @@ class Supervisor {
     counters_.state.store(transport::ServiceState::kRunning);
     Recover();
     std::int64_t next_status = 0, next_tick = 0;
+    std::int64_t last_iteration = rt::MonotonicNs();
     while (!service::StopRequested()) {
       outputs_->Wait(std::chrono::milliseconds(5));
       const std::int64_t now = rt::MonotonicNs();
+      ForgiveOwnStall(now - last_iteration, now);
+      last_iteration = now;
       TakeOutputs(now);
       TakeHeartbeats(now);
       if (TakeDirectives(now)) break;
@@ -75,6 +77,23 @@ class Supervisor {
   }
 
  private:
+  /// This process was stalled by its host (or stopped) for `gap`: nothing reached it, its
+  /// transport threads included, so the silence of the others during that time is its own,
+  /// not theirs. Their last arrivals move forward by the stall; they are judged again on
+  /// what arrives from now on (docs/safety.md, supervisor stall rows).
+  void ForgiveOwnStall(std::int64_t gap, std::int64_t now) {
+    constexpr std::int64_t kSelfStallNs = 20'000'000;  // the loop wakes every 5 ms
+    if (gap < kSelfStallNs) return;
+    for (auto& [name, t] : tracked_) {
+      if (t.received_ns >= 0) t.received_ns = std::min(now, t.received_ns + gap);
+    }
+    if (have_output_) last_output_ns_ = std::min(now, last_output_ns_ + gap);
+    ++own_stalls_;
+    spdlog::warn("this supervisor was stalled for {:.1f} ms: the others' silence meanwhile is "
+                 "not held against them",
+                 static_cast<double>(gap) * 1e-6);
+  }
+
   /// A supervisor that starts while the loop runs (a restart) takes the actuator's mode.
   void Recover() {
     // Long enough for discovery of a loaded host: the plant's heartbeat (TRANSIENT_LOCAL) and
@@ -98,8 +117,8 @@ class Supervisor {
       return;
     }
     const Mode m = have_output_ ? actuator_ : static_cast<Mode>(plant.last.mode);
-    const bool latched = plant.last.detail.rfind(kLatchedPrefix, 0) == 0;
-    machine_ = supervisor::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), m,
+    const bool latched = plant.last.latched;
+    machine_ = safety::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), m,
                                              "taken up from the actuator after a supervisor start",
                                              latched, rt::MonotonicNs(), ReleaseNs());
     spdlog::warn("the loop is already running: taking up the actuator's mode {}{}",
@@ -109,10 +128,9 @@ class Supervisor {
     for (int i = 0; i < 50 && events_.MatchedReaders() < 2; ++i) {
       rt::SleepUntilNs(rt::MonotonicNs() + 10'000'000);
     }
-    events_.Send({"", 0, 0, last_k_, EstimatedTime(rt::MonotonicNs()),
-                  transport::EventKind::kInfo, "supervisor_recovered", 0,
-                  static_cast<std::uint8_t>(m), 0.0,
-                  std::string("took up the actuator's mode ") + safety::ModeName(m)});
+    events_.Info(last_k_, EstimatedTime(rt::MonotonicNs()), "supervisor_recovered",
+                 std::string("took up the actuator's mode ") + safety::ModeName(m), 0.0,
+                 static_cast<std::uint8_t>(m));
   }
 
   void TakeOutputs(std::int64_t now) {
@@ -187,17 +205,17 @@ class Supervisor {
     if (finished_) return;
     finished_ = true;
     const Mode from = machine_.mode();
-    machine_ = supervisor::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), Mode::kStandby,
+    machine_ = safety::SupervisorMachine(std::llround(safety_.readmit_s * 1e9), Mode::kStandby,
                                              "the loop finished", false, now, ReleaseNs());
     if (from != Mode::kStandby) {
-      Apply(supervisor::Decision{from, Mode::kStandby, "loop_finished",
+      Apply(safety::Decision{from, Mode::kStandby, "loop_finished",
                                  "the plant ran its last step", false, false},
             now);
     }
   }
 
-  supervisor::Health HealthNow(std::int64_t now) {
-    supervisor::Health h;
+  safety::Health HealthNow(std::int64_t now) {
+    safety::Health h;
     const Tracked& plant = tracked_["plant"];
     h.plant_running = have_output_ && plant.last.state != transport::ServiceState::kFinished;
     // Lockstep runs on sample time, not the wall clock: its pauses are not silence.
@@ -226,12 +244,11 @@ class Supervisor {
            dt_s_;
   }
 
-  void Apply(const std::optional<supervisor::Decision>& d, std::int64_t now) {
+  void Apply(const std::optional<safety::Decision>& d, std::int64_t now) {
     if (!d) return;
     if (d->from == d->to) {
       spdlog::warn("{}", d->reason);
-      events_.Send({"", 0, 0, last_k_, EstimatedTime(now), transport::EventKind::kInfo,
-                    "request_refused", 0, 0, 0.0, d->reason});
+      events_.Info(last_k_, EstimatedTime(now), "request_refused", d->reason);
       return;
     }
     const double t_s = EstimatedTime(now);
@@ -250,7 +267,8 @@ class Supervisor {
       m.kind = transport::DirectiveKind::kActuatorMode;
       m.target = "plant";
       m.mode = static_cast<std::uint8_t>(d->to);
-      m.reason = (d->latched && d->to == Mode::kSafe ? kLatchedPrefix : "") + d->code + ": " +
+      m.latched = d->latched && d->to == Mode::kSafe;
+      m.reason = d->code + ": " +
                  d->reason;
       directive_writer_->Write(m);
     }
@@ -308,13 +326,14 @@ class Supervisor {
   service::HeartbeatPublisher heartbeat_;
   service::EventPublisher events_;
   std::int64_t started_ns_;
-  supervisor::SupervisorMachine machine_;
+  safety::SupervisorMachine machine_;
   std::map<std::string, Tracked> tracked_;
   bool have_output_ = false;
   std::uint64_t last_k_ = 0;
   std::int64_t last_output_ns_ = 0;
   Mode actuator_ = Mode::kStandby;
   double since_s_ = 0.0;
+  std::uint64_t own_stalls_ = 0;
   bool finished_ = false;
   std::uint64_t directive_seq_ = 0;
   transport::StatusMsg status_;

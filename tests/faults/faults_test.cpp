@@ -72,7 +72,7 @@ void ExpectRiddenThrough(const Row& r) {
   EXPECT_EQ(r.Get("safe_transitions"), 0.0) << r.summary;
   EXPECT_NE(r.summary.find("\"stable\": true"), std::string::npos) << r.summary;
   EXPECT_LE(r.Get("normalized_peak_accel"), 0.2) << r.summary;
-  EXPECT_EQ(r.Get("samples"), 21000.0) << r.summary;
+  EXPECT_EQ(r.Get("samples"), 60000.0) << r.summary;  // these rows run as long as the main job
 }
 
 void ExpectSensorBounds(const Row& r, double window_s, const std::string& mode) {
@@ -102,7 +102,9 @@ TEST(FaultCampaign, ControllerStoppedAndContinued) {
 TEST(FaultCampaign, ControllerRestartedResumesWithoutAJump) {
   const Row r = RunRow("controller-restart", 43);
   ExpectCampaignPass(r);
-  EXPECT_EQ(r.Text("mode_reached"), "SAFE") << r.summary;
+  // Back within the release (0.3 s): ridden through, DEGRADED; later: SAFE.
+  const std::string reached = r.Text("mode_reached");
+  EXPECT_TRUE(reached == "DEGRADED" || reached == "SAFE") << r.summary;
   EXPECT_GT(r.Get("recovered_at_s"), r.Get("injected_at_s")) << r.summary;
   EXPECT_LE(r.Get("max_force_step_n"), 0.05 * kLimitN) << r.summary;
 }

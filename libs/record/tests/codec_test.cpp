@@ -64,8 +64,8 @@ TEST(RecordCodec, StringsAndVectorsAreCountPrefixed) {
   d.kind = DirectiveKind::kStop;
   d.target = "ab";
   const Bytes b = Encoded(d);
-  // seq 8, t_ns 8, kind 1, target 4 + 2, mode 1, reason 4 + 0.
-  ASSERT_EQ(b.size(), 8u + 8u + 1u + 6u + 1u + 4u);
+  // seq 8, t_ns 8, kind 1, target 4 + 2, mode 1, reason 4 + 0, latched 1.
+  ASSERT_EQ(b.size(), 8u + 8u + 1u + 6u + 1u + 4u + 1u);
   EXPECT_EQ(b[16], 1);
   EXPECT_EQ(b[17], 2);
   EXPECT_EQ(b[21], 'a');
@@ -194,7 +194,7 @@ TEST(RecordCodec, FieldListsMatchTheMessageStructs) {
   EXPECT_EQ(sizeof(StatusMsg), 192u);
   EXPECT_EQ(sizeof(HeartbeatMsg), 216u);
   EXPECT_EQ(sizeof(EventMsg), 152u);
-  EXPECT_EQ(sizeof(DirectiveMsg), 96u);
+  EXPECT_EQ(sizeof(DirectiveMsg), 104u);
   EXPECT_EQ(sizeof(ServiceHealthMsg), 72u);
 }
 

@@ -204,6 +204,7 @@ bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out) {
   out.latency_max_us(in.latency_max_us);
   out.top_accel_mps2(in.top_accel_mps2);
   out.force_n(in.force_n);
+  out.latched(in.latched);
   return true;
 }
 
@@ -231,6 +232,7 @@ bool FromIdl(const idl::Heartbeat& in, HeartbeatMsg& out) {
   out.latency_max_us = in.latency_max_us();
   out.top_accel_mps2 = in.top_accel_mps2();
   out.force_n = in.force_n();
+  out.latched = in.latched();
   return true;
 }
 
@@ -318,6 +320,7 @@ bool ToIdl(const DirectiveMsg& in, idl::Directive& out) {
   if (in.mode > kMaxMode) return false;
   out.mode(in.mode);
   out.reason() = in.reason;
+  out.latched(in.latched);
   return true;
 }
 
@@ -330,6 +333,7 @@ bool FromIdl(const idl::Directive& in, DirectiveMsg& out) {
   if (in.mode() > kMaxMode) return false;
   out.mode = in.mode();
   out.reason = in.reason();
+  out.latched = in.latched();
   return true;
 }
 

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <csignal>
 
@@ -111,6 +112,7 @@ void HeartbeatPublisher::PublishNow() {
   m.top_accel_mps2 = counters_.top_accel_mps2.load(std::memory_order_relaxed);
   m.force_n = counters_.force_n.load(std::memory_order_relaxed);
   m.mode = counters_.mode.load(std::memory_order_relaxed);
+  m.latched = counters_.latched.load(std::memory_order_relaxed);
   writer_->Write(m);
 }
 
@@ -132,60 +134,99 @@ EventPublisher::EventPublisher(transport::Participant& p, std::string source, do
                                                 transport::profile::kEventWriter)),
       source_(std::move(source)),
       dt_s_(dt_s),
-      repeat_ns_(repeat_ns) {}
+      repeat_ns_(repeat_ns),
+      slots_(kSlots) {
+  last_sent_ns_.fill(std::numeric_limits<std::int64_t>::min());
+  thread_ = std::thread([this] { Run(); });
+}
 
-bool EventPublisher::Claim(std::string_view code) {
+EventPublisher::~EventPublisher() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_one();
+  thread_.join();
+}
+
+bool EventPublisher::Claim(safety::Alarm code) {
+  const auto i = static_cast<std::size_t>(code);
+  if (i >= last_sent_ns_.size()) return false;
   const std::int64_t now = rt::MonotonicNs();
   std::lock_guard<std::mutex> lock(mutex_);
-  auto it = std::find_if(last_sent_.begin(), last_sent_.end(),
-                         [&](const auto& e) { return e.first == code; });
-  if (it != last_sent_.end() && now - it->second < repeat_ns_) return false;
-  if (it == last_sent_.end()) {
-    last_sent_.emplace_back(std::string(code), now);  // once per code and run
-  } else {
-    it->second = now;
+  if (last_sent_ns_[i] != std::numeric_limits<std::int64_t>::min() &&
+      now - last_sent_ns_[i] < repeat_ns_) {
+    return false;
   }
+  last_sent_ns_[i] = now;
   return true;
 }
 
-void EventPublisher::SendAlarm(std::uint64_t k, const char* code, double value,
-                               std::string detail, double t_s) {
+void EventPublisher::Enqueue(transport::EventKind kind, std::uint64_t k, double t_s,
+                             std::string_view code, std::uint8_t from, std::uint8_t to,
+                             double value, std::string_view detail) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (count_ == slots_.size()) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    Slot& s = slots_[(head_ + count_) % slots_.size()];
+    s.kind = kind;
+    s.k = k;
+    s.t_s = t_s >= 0 ? t_s : static_cast<double>(k) * dt_s_;
+    s.t_ns = rt::MonotonicNs();
+    s.from = from;
+    s.to = to;
+    s.value = std::isfinite(value) ? value : 0.0;
+    s.code.Set(code);
+    s.detail.Set(detail);
+    ++count_;
+  }
+  wake_.notify_one();
+}
+
+void EventPublisher::Run() {
   transport::EventMsg e;
-  e.k = k;
-  e.t_s = t_s >= 0 ? t_s : static_cast<double>(k) * dt_s_;
-  e.kind = transport::EventKind::kAlarm;
-  e.code = code;
-  e.value = std::isfinite(value) ? value : 0.0;
-  e.detail = std::move(detail);
-  Send(std::move(e));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    wake_.wait(lock, [this] { return stop_ || count_ > 0; });
+    if (count_ == 0 && stop_) return;
+    const Slot& s = slots_[head_];
+    e.source = source_;
+    e.seq = ++seq_;
+    e.t_ns = s.t_ns;
+    e.k = s.k;
+    e.t_s = s.t_s;
+    e.kind = s.kind;
+    e.code.assign(s.code.view());
+    e.from_mode = s.from;
+    e.to_mode = s.to;
+    e.value = s.value;
+    e.detail.assign(s.detail.view());
+    head_ = (head_ + 1) % slots_.size();
+    --count_;
+    lock.unlock();
+    writer_->Write(e);
+    lock.lock();
+  }
 }
 
 bool EventPublisher::Alarm(std::uint64_t k, safety::Alarm code, double value,
-                           const std::string& detail, double t_s) {
-  if (!Claim(safety::AlarmName(code))) return false;
-  SendAlarm(k, safety::AlarmName(code), value, detail, t_s);
+                           std::string_view detail, double t_s) {
+  if (!Claim(code)) return false;
+  Enqueue(transport::EventKind::kAlarm, k, t_s, safety::AlarmName(code), 0, 0, value, detail);
   return true;
 }
 
 void EventPublisher::Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
-                                const std::string& code, const std::string& detail) {
-  transport::EventMsg e;
-  e.k = k;
-  e.t_s = t_s;
-  e.kind = transport::EventKind::kTransition;
-  e.from_mode = from;
-  e.to_mode = to;
-  e.code = code;
-  e.detail = detail;
-  Send(std::move(e));
+                                std::string_view code, std::string_view detail) {
+  Enqueue(transport::EventKind::kTransition, k, t_s, code, from, to, 0.0, detail);
 }
 
-void EventPublisher::Send(transport::EventMsg e) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  e.source = source_;
-  e.seq = ++seq_;
-  e.t_ns = rt::MonotonicNs();
-  writer_->Write(e);
+void EventPublisher::Info(std::uint64_t k, double t_s, std::string_view code,
+                          std::string_view detail, double value, std::uint8_t mode) {
+  Enqueue(transport::EventKind::kInfo, k, t_s, code, 0, mode, value, detail);
 }
 
 std::uint64_t DeadlineCounter::Missed(std::int64_t gap_ns, std::int64_t period_ns) {

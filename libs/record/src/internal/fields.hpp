@@ -78,6 +78,7 @@ void Fields(M& m, V&& v) {
   v("top_accel_mps2", m.top_accel_mps2);
   v("force_n", m.force_n);
   v("mode", m.mode);
+  v("latched", m.latched);
 }
 
 template <typename M, typename V>
@@ -124,6 +125,7 @@ void Fields(M& m, V&& v) {
   v("target", m.target);
   v("mode", m.mode);
   v("reason", m.reason);
+  v("latched", m.latched);
 }
 
 template <typename M, typename V>

@@ -23,7 +23,7 @@ class RecordError : public std::runtime_error {
 
 /// The first 8 bytes of every record file.
 inline constexpr std::string_view kMagic = "AMDREC1\n";
-inline constexpr int kVersion = 1;
+inline constexpr int kVersion = 2;  ///< 2: heartbeat and directive carry `latched`
 /// Longest record accepted (length field), far above any message: a larger length is corruption.
 inline constexpr std::uint32_t kMaxRecordBytes = 16u << 20;
 
@@ -74,7 +74,7 @@ class RecordWriter {
 /// the file and the byte offset.
 class RecordReader {
  public:
-  /// Opens `path` and checks the magic and the header line (topic, type, version 1). With
+  /// Opens `path` and checks the magic and the header line (topic, type, version kVersion). With
   /// `expected_type`, also that the file holds that type. Throws RecordError.
   explicit RecordReader(const std::filesystem::path& path, std::string_view expected_type = {});
   ~RecordReader();

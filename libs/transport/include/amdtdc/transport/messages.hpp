@@ -109,6 +109,7 @@ struct HeartbeatMsg {
   double top_accel_mps2 = 0.0;    ///< plant: last top-floor acceleration sample
   double force_n = 0.0;           ///< plant: force acting now
   std::uint8_t mode = 0;          ///< its safety::Mode: plant = actuator guard, supervisor = system mode
+  bool latched = false;           ///< plant: the actuator's SAFE is latched
 };
 
 /// Per-service health as the supervisor judges it.
@@ -161,6 +162,7 @@ struct DirectiveMsg {
   std::string target;             ///< service name, or "*" for all
   std::uint8_t mode = 0;          ///< kActuatorMode: the safety::Mode to take
   std::string reason;             ///< why (logged, shown by `amdtdc ctl status`)
+  bool latched = false;           ///< kActuatorMode to SAFE: a latching SAFE
 };
 
 enum class EventKind : std::uint8_t {

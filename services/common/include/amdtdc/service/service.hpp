@@ -1,6 +1,9 @@
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <atomic>
+#include <condition_variable>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -10,6 +13,8 @@
 #include <string_view>
 #include <thread>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "amdtdc/common/alloc_counter.hpp"
 #include "amdtdc/config/scenario.hpp"
@@ -70,6 +75,7 @@ struct Counters {
   std::atomic<double> top_accel_mps2{0}, force_n{0};
   std::atomic<transport::ServiceState> state{transport::ServiceState::kStarting};
   std::atomic<std::uint8_t> mode{0};  ///< safety::Mode: plant = actuator guard, supervisor = system
+  std::atomic<bool> latched{false};   ///< plant: the actuator's SAFE is latched (heartbeat)
   /// Guarded by detail_mutex: what the service is waiting for, or why it failed.
   std::string detail;
   std::mutex detail_mutex;
@@ -139,46 +145,100 @@ class DeadlineCounter {
   std::uint64_t worst_ = 0;
 };
 
-/// Publishes EventMsg (alarms, transitions) for one source. An alarm that persists is sent
-/// when it begins and then at most every `repeat` while it lasts (receivers treat an alarm as
-/// active until `safety.readmit_s` after its last repetition). Thread-safe. Allocates: for
-/// faults only, never in a clean loop.
+/// A sentence for an event, formatted into a fixed buffer: no allocation (cut at 255 bytes).
+class EventText {
+ public:
+  template <typename... Args>
+  void Format(fmt::format_string<Args...> f, Args&&... args) {
+    const auto r = fmt::format_to_n(buf_.data(), buf_.size() - 1, f, std::forward<Args>(args)...);
+    size_ = std::min<std::size_t>(r.size, buf_.size() - 1);
+  }
+  void Set(std::string_view s) {
+    size_ = std::min(s.size(), buf_.size() - 1);
+    std::copy_n(s.data(), size_, buf_.data());
+  }
+  std::string_view view() const { return {buf_.data(), size_}; }
+
+ private:
+  std::array<char, 256> buf_{};
+  std::size_t size_ = 0;
+};
+
+/// Publishes EventMsg (alarms, transitions, infos) for one source. An alarm that persists is
+/// sent when it begins and then at most every `repeat` while it lasts (receivers treat an
+/// alarm as active until `safety.readmit_s` after its last repetition). Thread-safe.
+///
+/// Real-time safe for the loop that raises events: an event is formatted into a fixed slot
+/// of a queue preallocated at construction, and a helper thread of its own (normal priority)
+/// turns it into a message and writes it. Raising an alarm, a transition or an info therefore
+/// never allocates in the caller's thread, during faults included (an alarm's first
+/// occurrence of a code in a run records the code once). A queue full of unsent events drops
+/// the newest, counted in dropped().
 class EventPublisher {
  public:
   EventPublisher(transport::Participant& p, std::string source, double dt_s,
                  std::int64_t repeat_ns = 50'000'000);
-  /// Sends alarm `code` unless the same code was sent less than `repeat` ago. Returns true if sent.
-  /// t_s: simulated time of the alarm if not k × dt (e.g. a gap that began after sample k).
-  bool Alarm(std::uint64_t k, safety::Alarm code, double value, const std::string& detail,
+  ~EventPublisher();  ///< sends what is queued, then stops its thread
+  EventPublisher(const EventPublisher&) = delete;
+  EventPublisher& operator=(const EventPublisher&) = delete;
+
+  /// Sends alarm `code` unless the same code was sent less than `repeat` ago. Returns true if
+  /// sent. t_s: simulated time of the alarm if not k × dt (e.g. a gap that began after k).
+  bool Alarm(std::uint64_t k, safety::Alarm code, double value, std::string_view detail,
              double t_s = -1.0);
-  /// As Alarm, but the text comes from `detail()`, called only when the alarm is actually
-  /// sent: a condition that lasts (SAFE, saturated, bad samples) formats nothing, and so
-  /// allocates nothing, in the periods between repetitions.
+  /// As Alarm, but the sentence is written by `detail(EventText&)`, called only when the
+  /// alarm is actually sent: a condition that lasts formats nothing between repetitions.
   template <typename Detail>
   bool AlarmWith(std::uint64_t k, safety::Alarm code, double value, Detail&& detail,
                  double t_s = -1.0) {
-    if (!Claim(safety::AlarmName(code))) return false;
-    SendAlarm(k, safety::AlarmName(code), value, detail(), t_s);
+    if (!Claim(code)) return false;
+    EventText text;
+    detail(text);
+    Enqueue(transport::EventKind::kAlarm, k, t_s, safety::AlarmName(code), 0, 0, value,
+            text.view());
     return true;
   }
   void Transition(std::uint64_t k, double t_s, std::uint8_t from, std::uint8_t to,
-                  const std::string& code, const std::string& detail);
-  void Send(transport::EventMsg e);
+                  std::string_view code, std::string_view detail);
+  /// An info event (standby_takeover, loop_finished, ...); `mode` goes to to_mode.
+  void Info(std::uint64_t k, double t_s, std::string_view code, std::string_view detail,
+            double value = 0.0, std::uint8_t mode = 0);
   /// Readers of the event topic matched so far (events are VOLATILE: unmatched, they are lost).
   int MatchedReaders() const { return writer_->MatchedReaders(); }
+  /// Events dropped because the queue was full.
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 
  private:
+  struct Slot {
+    transport::EventKind kind = transport::EventKind::kInfo;
+    std::uint64_t k = 0;
+    double t_s = 0.0;
+    std::int64_t t_ns = 0;
+    std::uint8_t from = 0, to = 0;
+    double value = 0.0;
+    EventText code, detail;
+  };
+  static constexpr std::size_t kSlots = 128;
+
   /// True (and the repeat window restarted) if `code` may be sent now.
-  bool Claim(std::string_view code);
-  void SendAlarm(std::uint64_t k, const char* code, double value, std::string detail, double t_s);
+  bool Claim(safety::Alarm code);
+  void Enqueue(transport::EventKind kind, std::uint64_t k, double t_s, std::string_view code,
+               std::uint8_t from, std::uint8_t to, double value, std::string_view detail);
+  void Run();
 
   std::unique_ptr<transport::Writer<transport::EventMsg>> writer_;
   std::string source_;
   double dt_s_;
   std::int64_t repeat_ns_;
-  std::uint64_t seq_ = 0;
-  std::vector<std::pair<std::string, std::int64_t>> last_sent_;
+  std::uint64_t seq_ = 0;  ///< written by the helper thread only
+  std::array<std::int64_t, static_cast<std::size_t>(safety::Alarm::kCount)> last_sent_ns_;
+  std::vector<Slot> slots_;
+  std::size_t head_ = 0, count_ = 0;  ///< guarded by mutex_
+  std::atomic<std::uint64_t> dropped_{0};
+  bool stop_ = false;
   std::mutex mutex_;
+  std::condition_variable wake_;
+  std::thread thread_;
 };
 
 /// Reports kStarting with `unmatched()` (what has not matched yet) as the heartbeat detail

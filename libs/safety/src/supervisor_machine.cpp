@@ -1,12 +1,11 @@
-#include "machine.hpp"
+#include "amdtdc/safety/supervisor_machine.hpp"
 
 #include <algorithm>
 #include <optional>
 
-namespace amdtdc::supervisor {
+namespace amdtdc::safety {
 namespace {
 
-using safety::Mode;
 
 
 // The actuator's own mode may lag a directive by a few periods; ignore a mismatch this long.
@@ -15,7 +14,7 @@ constexpr std::int64_t kDirectiveGraceNs = 100'000'000;
 }  // namespace
 
 Severity SeverityOf(const std::string& code) {
-  const std::optional<safety::Alarm> a = safety::ParseAlarm(code);
+  const std::optional<Alarm> a = ParseAlarm(code);
   return a ? safety::SeverityOf(*a) : Severity::kInfo;
 }
 
@@ -23,8 +22,8 @@ namespace {
 
 /// Whether DEGRADED for this code directs the actuator (alarms.hpp: not for gaps).
 bool Directs(const std::string& code) {
-  const std::optional<safety::Alarm> a = safety::ParseAlarm(code);
-  return !a || safety::Info(*a).directs;
+  const std::optional<Alarm> a = ParseAlarm(code);
+  return !a || Info(*a).directs;
 }
 
 }  // namespace
@@ -214,4 +213,4 @@ std::optional<Decision> SupervisorMachine::Tick(const Health& h, std::int64_t no
   return std::nullopt;
 }
 
-}  // namespace amdtdc::supervisor
+}  // namespace amdtdc::safety

@@ -9,9 +9,8 @@
 #include "amdtdc/safety/alarms.hpp"
 #include "amdtdc/safety/modes.hpp"
 
-namespace amdtdc::supervisor {
+namespace amdtdc::safety {
 
-using safety::Severity;
 /// The severity of a wire code, from the one table of libs/safety (alarms.hpp); a code
 /// outside the table is kInfo (the supervisor counts and reports it as unknown).
 Severity SeverityOf(const std::string& code);
@@ -20,7 +19,7 @@ Severity SeverityOf(const std::string& code);
 struct Health {
   bool plant_running = false;      ///< the plant's loop has started and not finished
   bool plant_stream_ok = true;     ///< plant outputs arrived within safety.stream_timeout_s
-  safety::Mode actuator = safety::Mode::kStandby;  ///< the actuator's own mode (plant outputs)
+  Mode actuator = Mode::kStandby;  ///< the actuator's own mode (plant outputs)
   std::vector<std::string> lost;   ///< services whose heartbeat timed out
   bool any_controller_alive = false;
 };
@@ -28,8 +27,8 @@ struct Health {
 /// A change the supervisor decided: its new mode and, if the actuator must follow, the
 /// directive to send.
 struct Decision {
-  safety::Mode from = safety::Mode::kStandby;
-  safety::Mode to = safety::Mode::kStandby;
+  Mode from = Mode::kStandby;
+  Mode to = Mode::kStandby;
   std::string code;    ///< what caused it: an alarm code, "operator_arm", "recovered", ...
   std::string reason;  ///< a sentence for the operator
   bool direct = true;  ///< send an actuator-mode directive
@@ -46,7 +45,7 @@ struct Decision {
 /// whole release) makes the supervisor SAFE (actuator_safe).
 class SupervisorMachine {
  public:
-  SupervisorMachine(std::int64_t readmit_ns, safety::Mode initial, std::string reason,
+  SupervisorMachine(std::int64_t readmit_ns, Mode initial, std::string reason,
                     bool latched, std::int64_t now_ns, std::int64_t release_ns = 300'000'000);
 
   std::optional<Decision> OnAlarm(const std::string& code, const std::string& detail,
@@ -56,7 +55,7 @@ class SupervisorMachine {
   std::optional<Decision> OnOperator(const std::string& request, std::int64_t now_ns);
   std::optional<Decision> Tick(const Health& h, std::int64_t now_ns);
 
-  safety::Mode mode() const { return mode_; }
+  Mode mode() const { return mode_; }
   const std::string& reason() const { return reason_; }
   bool latched() const { return latched_; }
   /// Alarm codes raised within the last readmit_ns.
@@ -65,13 +64,13 @@ class SupervisorMachine {
  private:
   bool Clean(std::int64_t now_ns, Severity at_least) const;
   void Raise(const std::string& code, std::int64_t now_ns);
-  Decision Go(safety::Mode to, const std::string& code, const std::string& reason,
+  Decision Go(Mode to, const std::string& code, const std::string& reason,
               std::int64_t now_ns);
 
   std::int64_t readmit_ns_;
   std::int64_t release_ns_;
   std::int64_t actuator_safe_since_ns_ = -1;  ///< the actuator seen SAFE by itself since then
-  safety::Mode mode_;
+  Mode mode_;
   std::string reason_;
   bool latched_;
   bool arm_requested_ = false;
@@ -80,4 +79,4 @@ class SupervisorMachine {
   std::map<std::string, std::int64_t> last_raised_;
 };
 
-}  // namespace amdtdc::supervisor
+}  // namespace amdtdc::safety

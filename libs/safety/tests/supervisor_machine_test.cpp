@@ -1,5 +1,5 @@
 // SupervisorMachine driven with explicit times (ns): alarms, operator requests and health ticks.
-#include "machine.hpp"
+#include "amdtdc/safety/supervisor_machine.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,20 +11,17 @@
 #include <vector>
 
 namespace amdtdc::safety {
+
 // Readable mode names in failure messages.
 void PrintTo(Mode m, std::ostream* os) { *os << ModeName(m); }
-}  // namespace amdtdc::safety
-
-namespace amdtdc::supervisor {
 
 void PrintTo(const Decision& d, std::ostream* os) {
-  *os << safety::ModeName(d.from) << "→" << safety::ModeName(d.to) << " (" << d.code << ": "
+  *os << ModeName(d.from) << "→" << ModeName(d.to) << " (" << d.code << ": "
       << d.reason << (d.direct ? ", direct" : "") << (d.latched ? ", latched" : "") << ")";
 }
 
 namespace {
 
-using safety::Mode;
 using Codes = std::vector<std::string>;
 
 constexpr std::int64_t kMs = 1'000'000;
@@ -63,9 +60,9 @@ Health Lost(std::vector<std::string> lost, bool any_controller_alive) {
   if (!d) return ::testing::AssertionFailure() << "no decision";
   if (d->from != from || d->to != to || d->code != code) {
     return ::testing::AssertionFailure()
-           << "decision " << safety::ModeName(d->from) << "→" << safety::ModeName(d->to) << " ("
-           << d->code << ": " << d->reason << "), expected " << safety::ModeName(from) << "→"
-           << safety::ModeName(to) << " (" << code << ")";
+           << "decision " << ModeName(d->from) << "→" << ModeName(d->to) << " ("
+           << d->code << ": " << d->reason << "), expected " << ModeName(from) << "→"
+           << ModeName(to) << " (" << code << ")";
   }
   return ::testing::AssertionSuccess();
 }
@@ -74,9 +71,9 @@ Health Lost(std::vector<std::string> lost, bool any_controller_alive) {
   if (!d) return ::testing::AssertionFailure() << "no decision";
   if (d->from != mode || d->to != mode || d->direct) {
     return ::testing::AssertionFailure()
-           << "decision " << safety::ModeName(d->from) << "→" << safety::ModeName(d->to)
+           << "decision " << ModeName(d->from) << "→" << ModeName(d->to)
            << " direct=" << d->direct << " (" << d->code << ": " << d->reason
-           << "), expected a refusal in " << safety::ModeName(mode);
+           << "), expected a refusal in " << ModeName(mode);
   }
   return ::testing::AssertionSuccess();
 }
@@ -201,7 +198,7 @@ TEST(SupervisorMachine, StaysInStandbyWhileTheActuatorIsNotActiveAndNobodyArms) 
   for (const Mode actuator : {Mode::kStandby, Mode::kDegraded, Mode::kSafe}) {
     Health h = Healthy();
     h.actuator = actuator;
-    EXPECT_EQ(TickOver(m, h, kT0, kT0 + 500 * kMs), std::nullopt) << safety::ModeName(actuator);
+    EXPECT_EQ(TickOver(m, h, kT0, kT0 + 500 * kMs), std::nullopt) << ModeName(actuator);
     EXPECT_EQ(m.mode(), Mode::kStandby);
   }
 }
@@ -864,26 +861,19 @@ TEST(SupervisorMachine, OperatorSafeIsListedUntilResumed) {
   EXPECT_TRUE(m.ActiveAlarms(kT0 + 80 * kMs).empty());
 }
 
-}  // namespace
-}  // namespace amdtdc::supervisor
-
-namespace amdtdc::supervisor {
-namespace {
-
 TEST(SupervisorMachine, TakenUpInSafeWaitsAReadmissionIntervalBeforeRecovering) {
-  constexpr std::int64_t kMs = 1'000'000;
-  SupervisorMachine m(200 * kMs, safety::Mode::kSafe, "taken up", false, 0);
+  SupervisorMachine m(200 * kMs, Mode::kSafe, "taken up", false, 0);
   Health h;
   h.plant_running = true;
   h.plant_stream_ok = true;
-  h.actuator = safety::Mode::kSafe;
+  h.actuator = Mode::kSafe;
   h.any_controller_alive = true;
   EXPECT_FALSE(m.Tick(h, 10 * kMs).has_value());
   EXPECT_FALSE(m.Tick(h, 199 * kMs).has_value());
   const auto d = m.Tick(h, 200 * kMs);
   ASSERT_TRUE(d.has_value());
-  EXPECT_EQ(d->to, safety::Mode::kActive);
+  EXPECT_EQ(d->to, Mode::kActive);
 }
 
 }  // namespace
-}  // namespace amdtdc::supervisor
+}  // namespace amdtdc::safety

@@ -1,0 +1,11 @@
+# The loop processes' logic as pure library classes with an injected clock (the services are
+# DDS adapters around them).
+add_library(amdtdc_loop
+  src/controller_core.cpp)
+add_library(amdtdc::loop ALIAS amdtdc_loop)
+target_include_directories(amdtdc_loop PUBLIC include)
+target_link_libraries(amdtdc_loop PUBLIC amdtdc::control amdtdc::safety)
+
+amdtdc_add_test(NAME loop_test LABEL unit
+  SOURCES tests/controller_core_test.cpp
+  LIBS amdtdc::loop amdtdc::alloc_counter)
