@@ -13,6 +13,7 @@ function(amdtdc_add_service)
 endfunction()
 
 amdtdc_add_service(NAME plant SOURCES plant/main.cpp plant/plant_service.cpp plant/record.cpp)
+target_link_libraries(amdtdc-plant PRIVATE amdtdc::loop)
 amdtdc_add_service(NAME sensor SOURCES sensor/main.cpp)
 amdtdc_add_service(NAME controller SOURCES controller/main.cpp)
 target_link_libraries(amdtdc-controller PRIVATE amdtdc::loop)

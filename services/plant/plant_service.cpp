@@ -31,8 +31,6 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
     : options_(options),
       setup_(setup),
       counters_(counters),
-      plant_(setup.discrete, setup.actuator, setup.wind.columns()),
-      state_(plant_.InitialState()),
       steps_(options.duration_s > 0
                  ? static_cast<std::uint64_t>(std::llround(options.duration_s / setup.dt_s))
                  : static_cast<std::uint64_t>(setup.steps)),
@@ -48,7 +46,7 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
       command_deadline_(period_ns_),
       safety_(safety),
       events_(participant, "plant", setup.dt_s),
-      twin_(plant_.InitialState()),
+      z_begin_(Eigen::VectorXd::Zero(2 * setup.building.dofs())),
       floor_accel_(Eigen::VectorXd::Zero(setup.building.dofs())),
       latency_histogram_(kLatencyBins, 0) {
   const auto columns = static_cast<std::uint64_t>(setup.wind.columns());
@@ -62,167 +60,144 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
   }
   // Without a force limit the guard still refuses non-finite commands; its limit is then so
   // large that it never acts.
-  const double limit = std::isfinite(setup.actuator.force_limit_n) ? setup.actuator.force_limit_n
-                                                                   : 1e15;
-  guard_params_.force_limit_n = limit;
-  guard_params_.degraded_fraction = safety.degraded_force_fraction;
-  guard_params_.reject_factor = safety.reject_factor;
-  guard_params_.gap_ns = std::llround(safety.command_timeout_s * 1e9);
-  guard_params_.hold_ns = std::llround(safety.hold_s * 1e9);
-  guard_params_.release_ns = std::llround(safety.release_s * 1e9);
-  guard_params_.blend_ns = std::llround(safety.blend_s * 1e9);
-  guard_params_.takeover_ns = std::llround(safety.takeover_s * 1e9);
-  safety::Validate(guard_params_);
+  guard_params_ = loop::GuardParamsOf(safety, setup.actuator.force_limit_n);
 }
 
-void PlantService::NoteMode(std::uint64_t k, std::string_view code, std::string_view detail) {
-  const safety::Mode m = guard_->mode();
-  counters_.mode.store(static_cast<std::uint8_t>(m), std::memory_order_relaxed);
-  if (m == reported_mode_) return;
-  spdlog::info("actuator {} → {} at sample {}: {}", safety::ModeName(reported_mode_),
-               safety::ModeName(m), k, detail);
-  events_.Transition(k, static_cast<double>(k) * setup_.dt_s,
-                     static_cast<std::uint8_t>(reported_mode_), static_cast<std::uint8_t>(m),
-                     code, detail);
-  reported_mode_ = m;
+loop::PlantLoopConfig PlantService::LoopConfig(bool realtime) const {
+  loop::PlantLoopConfig c;
+  c.guard = guard_params_;
+  c.saturation_alarm_s = safety_.saturation_alarm_s;
+  c.divergence_factor = safety_.divergence_factor;
+  c.realtime = realtime;
+  c.substeps = kSubsteps;
+  return c;
 }
 
-void PlantService::TakeDirectives(std::uint64_t k, std::int64_t now_ns) {
+void PlantService::TakeDirectives(std::int64_t now_ns) {
   transport::DirectiveMsg d;
   while (directives_->Take(d)) {
     if (d.target != "*" && d.target != options_.name) continue;
     if (d.kind == transport::DirectiveKind::kStop) stop_directed_ = true;
     if (d.kind != transport::DirectiveKind::kActuatorMode) continue;
-    guard_->Direct(static_cast<safety::Mode>(d.mode), now_ns);
+    directive_reason_.Set(d.reason);
+    loop_->Direct(static_cast<safety::Mode>(d.mode), now_ns);
     // A latched SAFE is carried in the heartbeat, for a supervisor that restarts.
-    const bool safe = guard_->mode() == safety::Mode::kSafe;
+    const bool safe = loop_->guard().mode() == safety::Mode::kSafe;
     counters_.latched.store(safe && d.latched, std::memory_order_relaxed);
     counters_.SetDetail(safe ? d.reason : std::string());
-    service::EventText text;
-    text.Format("directed by the supervisor: {}", d.reason);
-    NoteMode(k, "directive", text.view());
   }
 }
 
-safety::Verdict PlantService::Judge(const transport::CommandMsg& cmd, std::uint64_t k,
-                                    std::int64_t t_rx) {
-  const safety::Verdict v = guard_->OnCommand({cmd.k, cmd.force_n, cmd.source}, k, t_rx);
-  if (guard_->RodeThrough()) {
-    NoteMode(k, "ride_through",
-             "valid commands came back during the release: blending back to them");
-  }
-  if (v.reject != safety::Reject::kNone) {
-    counters_.rejected.fetch_add(1, std::memory_order_relaxed);
-    if (const auto alarm = safety::AlarmOf(v.reject)) {
-      events_.AlarmWith(k, *alarm, cmd.force_n, [&](service::EventText& t) {
-        t.Format("command for sample {} rejected ({}) at sample {}", cmd.k,
-                 safety::RejectName(v.reject), k);
+void PlantService::ForwardEvents() {
+  using Kind = loop::PlantEvent::Kind;
+  using Cause = loop::PlantEvent::Cause;
+  loop::PlantEvent e;
+  while (loop_->TakeEvent(e)) {
+    const double t_s = static_cast<double>(e.k) * setup_.dt_s;
+    if (e.kind == Kind::kAlarm) {
+      events_.AlarmWith(e.k, e.alarm, e.value, [&](service::EventText& t) {
+        switch (e.alarm) {
+          case safety::Alarm::kCommandGap:
+            t.Format("no valid command for {:.3g} ms: holding the last force for up to {:.3g} ms",
+                     Ms(guard_params_.gap_ns), Ms(guard_params_.hold_ns));
+            break;
+          case safety::Alarm::kCommandTimeout:
+            t.Format("no valid command for {:.3g} ms: the actuator is SAFE (is "
+                     "amdtdc-controller running?)",
+                     Ms(guard_params_.hold_ns));
+            break;
+          case safety::Alarm::kCommandCorrupt:
+            t.Set("a command failed its CRC check and was discarded");
+            break;
+          case safety::Alarm::kCommandMissing:
+            t.Format("{:.0f} of the last 100 samples had no command by the end of their period "
+                     "(delayed or lost)",
+                     e.value);
+            break;
+          case safety::Alarm::kForceSaturated:
+            t.Format("the force has been at its limit for {:.3g} s", e.value);
+            break;
+          case safety::Alarm::kDivergence:
+            t.Format("top-floor acceleration beyond {:.3g} × the uncontrolled envelope",
+                     safety_.divergence_factor);
+            break;
+          case safety::Alarm::kWindMissing:
+            t.Set("no wind load for this sample: holding the last one (is amdtdc-wind running?)");
+            break;
+          default:  // the rejections
+            t.Format("command for sample {} rejected ({}) at sample {}", e.command_k,
+                     safety::RejectName(e.reject), e.k);
+            break;
+        }
       });
+      continue;
     }
-  } else {
-    period_valid_ = 1;
+    if (e.kind == Kind::kInfo) {
+      const bool standby = e.cause == Cause::kStandbyTakeover;
+      events_.Info(e.k, t_s, standby ? "standby_takeover" : "primary_regained",
+                   standby ? "the hot-standby controller's commands are applied"
+                           : "the primary controller's commands are applied again",
+                   e.value);
+      spdlog::warn("sample {}: {} controller owns the actuator", e.k,
+                   standby ? "standby" : "primary");
+      continue;
+    }
+    service::EventText detail;
+    const char* code = "directive";
+    switch (e.cause) {
+      case Cause::kCommandTimeout:
+        code = "command_timeout";
+        detail.Format("no valid command for {:.3g} ms: releasing the force over {:.3g} ms",
+                      Ms(guard_params_.hold_ns), Ms(guard_params_.release_ns));
+        break;
+      case Cause::kRideThrough:
+        code = "ride_through";
+        detail.Set("valid commands came back during the release: blending back to them");
+        break;
+      default:
+        detail.Format("directed by the supervisor: {}", directive_reason_.view());
+        break;
+    }
+    spdlog::info("actuator {} → {} at sample {}: {}", safety::ModeName(e.from),
+                 safety::ModeName(e.to), e.k, detail.view());
+    events_.Transition(e.k, t_s, static_cast<std::uint8_t>(e.from), static_cast<std::uint8_t>(e.to),
+                       code, detail.view());
   }
-  if (v.took_over) {
-    const bool standby = cmd.source == 1;
-    events_.Info(k, static_cast<double>(k) * setup_.dt_s,
-                 standby ? "standby_takeover" : "primary_regained",
-                 standby ? "the hot-standby controller's commands are applied"
-                         : "the primary controller's commands are applied again",
-                 static_cast<double>(cmd.source));
-    spdlog::warn("sample {}: {} controller owns the actuator", k, standby ? "standby" : "primary");
-  }
-  if (v.applied) period_source_ = cmd.source;
-  return v;
 }
 
-void PlantService::Watch(std::uint64_t k, std::int64_t now_ns, const sim::PlantOutput& out,
-                         const double* wind, bool on_time) {
-  // The first samples' misses are the start-up transient (first wake-ups, page faults). A
-  // stream that has stopped altogether is the command timeout's business, not this alarm's.
-  const bool stream_alive =
-      guard_->last_valid_ns() >= 0 && now_ns - guard_->last_valid_ns() < 2 * period_ns_;
-  if (!on_time && stream_alive && k >= kMissSpan * 2 && guard_->mode() != safety::Mode::kSafe) {
-    missed_k_[missed_count_ % kMissWindow] = k;
-    ++missed_count_;
-    const std::uint64_t oldest = missed_k_[missed_count_ % kMissWindow];
-    if (missed_count_ >= kMissWindow && k - oldest < kMissSpan) {
-      events_.AlarmWith(k, safety::Alarm::kCommandMissing, static_cast<double>(kMissWindow),
-                        [](service::EventText& t) {
-                          t.Format("{} of the last {} samples had no command by the end of "
-                                   "their period (delayed or lost)",
-                                   kMissWindow, kMissSpan);
-                        });
-    }
+void PlantService::SyncCounters() {
+  counters_.mode.store(static_cast<std::uint8_t>(loop_->guard().mode()),
+                       std::memory_order_relaxed);
+  if (const std::uint64_t lost = loop_->ledger().lost(); lost != lost_seen_) {
+    counters_.lost.fetch_add(lost - lost_seen_, std::memory_order_relaxed);
+    lost_seen_ = lost;
   }
-  const std::int64_t last = guard_->last_valid_ns();
-  const double silent_ms = last < 0 ? -1.0 : static_cast<double>(now_ns - last) * 1e-6;
-  // The tiers (docs/safety.md): a gap holds the force, the hold time trips to SAFE.
-  if (guard_->GapBegan(now_ns)) {
-    events_.AlarmWith(k, safety::Alarm::kCommandGap, silent_ms, [&](service::EventText& t) {
-      t.Format("no valid command for {:.3g} ms: holding the last force for up to {:.3g} ms",
-               Ms(guard_params_.gap_ns), Ms(guard_params_.hold_ns));
-    });
-  }
-  if (guard_->Check(now_ns)) {
-    service::EventText text;
-    text.Format("no valid command for {:.3g} ms: releasing the force over {:.3g} ms",
-                Ms(guard_params_.hold_ns), Ms(guard_params_.release_ns));
-    NoteMode(k, "command_timeout", text.view());
-  }
-  if (guard_->mode() == safety::Mode::kSafe && guard_->tripped_at_ns() >= 0 &&
-      (last < 0 || now_ns - last >= guard_params_.hold_ns)) {
-    events_.AlarmWith(k, safety::Alarm::kCommandTimeout, silent_ms, [&](service::EventText& t) {
-      t.Format("no valid command for {:.3g} ms: the actuator is SAFE (is amdtdc-controller "
-               "running?)",
-               Ms(guard_params_.hold_ns));
-    });
+  if (const std::uint64_t o = loop_->overruns(); o != overruns_seen_) {
+    counters_.overruns.fetch_add(o - overruns_seen_, std::memory_order_relaxed);
+    overruns_seen_ = o;
   }
   // Commands the transport refused (CRC mismatch: corrupted on the way).
   if (const std::uint64_t r = commands_->rejected(); r != reader_rejected_seen_) {
     counters_.rejected.fetch_add(r - reader_rejected_seen_, std::memory_order_relaxed);
     reader_rejected_seen_ = r;
-    events_.Alarm(k, safety::Alarm::kCommandCorrupt, static_cast<double>(r),
-                  "a command failed its CRC check and was discarded");
+    loop_->NoteTransportRejected(r);
   }
-  guard_->EndPeriod();
-  if (const std::uint64_t sat = guard_->saturated_periods(); sat != saturated_seen_) {
-    saturated_seen_ = sat;
-    ++saturated_run_;
-    const double saturated_s = static_cast<double>(saturated_run_) * setup_.dt_s;
-    if (saturated_s >= safety_.saturation_alarm_s) {
-      events_.AlarmWith(k, safety::Alarm::kForceSaturated, saturated_s,
-                        [&](service::EventText& t) {
-                          t.Format("the force has been at its limit for {:.3g} s", saturated_s);
-                        });
-    }
-  } else {
-    saturated_run_ = 0;
+}
+
+loop::PlantLoop::CommandResult PlantService::Apply(const transport::CommandMsg& cmd,
+                                                   std::int64_t t_rx) {
+  counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
+  command_deadline_.OnSample(rt::MonotonicNs());
+  const loop::PlantLoop::CommandResult r = loop_->OnCommand({cmd.k, cmd.force_n, cmd.source}, t_rx);
+  if (r.verdict.reject != safety::Reject::kNone) {
+    counters_.rejected.fetch_add(1, std::memory_order_relaxed);
   }
-  // Divergence: the closed loop beyond the uncontrolled twin's envelope (with a floor for
-  // the first seconds, when both are nearly still), for 0.1 s in a row while the loop is
-  // closed and settled. Not while SAFE or just after a change of mode: releasing or taking up
-  // a force of kilonewtons moves the acceleration by force / floor mass at once, which is no
-  // divergence.
-  plant_.Step(twin_, 0.0, wind, nullptr);
-  twin_envelope_mps2_ = std::max(twin_envelope_mps2_, std::abs(plant_.Output(twin_).accel_mps2));
-  const double bound = safety_.divergence_factor * std::max(twin_envelope_mps2_, 0.05);
-  const bool closed = guard_->mode() == safety::Mode::kActive ||
-                      guard_->mode() == safety::Mode::kDegraded;
-  if (!closed) settled_from_k_ = k + static_cast<std::uint64_t>(std::llround(1.0 / setup_.dt_s));
-  diverging_run_ = closed && k >= settled_from_k_ && std::abs(out.accel_mps2) > bound
-                       ? diverging_run_ + 1
-                       : 0;
-  if (static_cast<double>(diverging_run_) * setup_.dt_s >= 0.1) {
-    events_.AlarmWith(k, safety::Alarm::kDivergence, out.accel_mps2, [&](service::EventText& t) {
-      t.Format("top-floor acceleration beyond {:.3g} × the uncontrolled envelope",
-               safety_.divergence_factor);
-    });
+  if (r.arrival.arrival == sim::CommandLedger::Arrival::kLate) {
+    counters_.late.fetch_add(1, std::memory_order_relaxed);
+    AddLatency(r.arrival.latency_us);
+    if (recorder_) recorder_->AddLate(cmd.k, r.arrival.latency_us);
   }
-  if (wind_missing_ != wind_missing_seen_) {
-    wind_missing_seen_ = wind_missing_;
-    events_.Alarm(k, safety::Alarm::kWindMissing, static_cast<double>(wind_missing_),
-                  "no wind load for this sample: holding the last one (is amdtdc-wind running?)");
-  }
+  return r;
 }
 
 std::string PlantService::Unmatched() const {
@@ -281,42 +256,38 @@ const double* PlantService::WindRow(std::uint64_t k) {
   return last_wind_.data();
 }
 
-void PlantService::Publish(std::uint64_t k, std::int64_t t_publish_ns) {
-  const sim::PlantOutput o = plant_.Output(state_);
+void PlantService::Publish(const sim::PlantOutput& o, std::int64_t t_publish_ns) {
   transport::PlantOutputMsg m;
-  m.k = k;
+  m.k = static_cast<std::uint64_t>(o.k);
   m.t_publish_ns = t_publish_ns;
   m.disp_m = o.disp_m;
   m.vel_mps = o.vel_mps;
   m.accel_mps2 = o.accel_mps2;
   m.applied_force_n = o.applied_force_n;
-  m.actuator_mode = static_cast<std::uint8_t>(guard_->mode());
+  m.actuator_mode = static_cast<std::uint8_t>(loop_->guard().mode());
   outputs_->Write(m);
   counters_.samples_out.fetch_add(1, std::memory_order_relaxed);
 }
 
-void PlantService::Record(std::uint64_t k, const sim::PlantOutput& out, double command_force,
-                          double latency_us, double wind_top, bool floors_due,
-                          const transport::CommandMsg* cmd) {
+void PlantService::Record(const loop::PeriodReport& r, double latency_us, double wind_top,
+                          bool floors_due, const transport::CommandMsg* cmd) {
   if (latency_us >= 0) AddLatency(latency_us);
-  counters_.k.store(k, std::memory_order_relaxed);
-  counters_.top_accel_mps2.store(out.accel_mps2, std::memory_order_relaxed);
-  counters_.force_n.store(command_force, std::memory_order_relaxed);
+  counters_.k.store(r.k, std::memory_order_relaxed);
+  counters_.top_accel_mps2.store(r.output.accel_mps2, std::memory_order_relaxed);
+  counters_.force_n.store(r.force_n, std::memory_order_relaxed);
   if (!recorder_) return;
-  const double t_s = static_cast<double>(k) * setup_.dt_s;
-  SampleRow row{k, t_s, out.accel_mps2, out.disp_m, out.vel_mps, out.applied_force_n,
-                command_force, latency_us, wind_top};
-  row.actuator_mode = static_cast<int>(guard_->mode());
-  row.command_valid = period_valid_;
-  row.command_source = period_source_;
-  if (cmd && cmd->k == k) {  // the hops of command k, from the times it carries
+  const double t_s = static_cast<double>(r.k) * setup_.dt_s;
+  SampleRow row{r.k, t_s, r.output.accel_mps2, r.output.disp_m, r.output.vel_mps,
+                r.output.applied_force_n, r.force_n, latency_us, wind_top};
+  row.actuator_mode = static_cast<int>(r.mode);
+  row.command_valid = r.command_valid;
+  row.command_source = r.command_source;
+  if (cmd && cmd->k == r.k) {  // the hops of command k, from the times it carries
     row.sensor_us = static_cast<double>(cmd->t_sensor_ns - cmd->t_plant_ns) * 1e-3;
     row.controller_us = static_cast<double>(cmd->t_publish_ns - cmd->t_plant_ns) * 1e-3;
   }
   recorder_->Add(row);
-  if (floors_due) {
-    recorder_->AddFloors(k, t_s, state_.z.data(), floor_accel_.data());
-  }
+  if (floors_due) recorder_->AddFloors(r.k, t_s, z_begin_.data(), floor_accel_.data());
 }
 
 void PlantService::AddLatency(double latency_us) {
@@ -344,29 +315,31 @@ void PlantService::UpdateLatencyStats() {
 }
 
 void PlantService::RunLockstep() {
+  // Lockstep time is sample time: the guard's clock advances one period per step.
+  loop_ = std::make_unique<loop::PlantLoop>(setup_, LoopConfig(false), initial_mode_, 0);
   transport::CommandMsg cmd;
   service::AllocationMeter meter(counters_);
-  const int every = setup_.output_every;
+  const auto every = static_cast<std::uint64_t>(setup_.output_every);
   for (std::uint64_t k = 0; k < steps_ && !service::StopRequested() && !stop_directed_; ++k) {
-    // Lockstep time is sample time: the guard's clock advances one period per step.
     const std::int64_t now = static_cast<std::int64_t>(k) * period_ns_;
-    TakeDirectives(k, now);
-    period_valid_ = 0;
-    period_source_ = -1;
+    TakeDirectives(now);
     if (!WaitForWind(k, true)) return;
-    const sim::PlantOutput out = plant_.Output(state_);
+    const double* wind = WindRow(k);
+    loop_->NoteWindMissing(wind_missing_);
+    const sim::PlantOutput out = loop_->Begin(now, wind);
+    z_begin_ = loop_->state().z;
     const std::int64_t t_pub = rt::MonotonicNs();
-    Publish(k, t_pub);
+    loop_->Published(now);
+    Publish(out, t_pub);
     bool got = false;
     const std::int64_t give_up = t_pub + kLockstepTimeoutNs;
     while (!got) {
       while (commands_->Take(cmd)) {
-        counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
-        command_deadline_.OnSample(rt::MonotonicNs());
         if (cmd.k == k) {
           got = true;
           break;
         }
+        counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
         counters_.rejected.fetch_add(1, std::memory_order_relaxed);  // stale or from the future
       }
       if (got) break;
@@ -378,15 +351,13 @@ void PlantService::RunLockstep() {
       commands_->Wait(std::chrono::milliseconds(50));
     }
     const double latency_us = static_cast<double>(rt::MonotonicNs() - t_pub) * 1e-3;
-    Judge(cmd, k, now);
-    const double force = guard_->Force(now);
-    const double* wind = WindRow(k);
-    const bool floors_due = k % static_cast<std::uint64_t>(every) == 0;
-    Watch(k, now, out, wind, true);
-    Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1], floors_due, &cmd);
+    Apply(cmd, now);
+    SyncCounters();
     // Floors of sample k+1 need the accelerations at the end of this period.
-    const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
-    plant_.Step(state_, force, wind, next_floors ? &floor_accel_ : nullptr);
+    const bool next_floors = (k + 1) % every == 0;
+    const loop::PeriodReport r = loop_->End(now, next_floors ? &floor_accel_ : nullptr);
+    ForwardEvents();
+    Record(r, latency_us, wind[setup_.wind.columns() - 1], k % every == 0, &cmd);
     if (meter.Tick()) {
       counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
       UpdateLatencyStats();
@@ -395,92 +366,49 @@ void PlantService::RunLockstep() {
 }
 
 void PlantService::RunRealtime() {
-  const std::vector<sim::Plant::PartialStep> parts =
-      plant_.MakePartialSteps(setup_.building, kSubsteps);
   // Buffer the first 200 ms of wind before the clock starts.
   WaitForWind(std::min<std::uint64_t>(steps_ - 1, 200), true);
-  transport::CommandMsg cmd;
-  sim::CommandLedger ledger(1024);
-  std::uint64_t lost_seen = 0;
-  service::AllocationMeter meter(counters_);
-  double force = 0.0;
-  const int every = setup_.output_every;
-  std::int64_t t0 = rt::MonotonicNs() + 2'000'000;
   // The watchdog starts with the clock (not while the wind was buffered).
-  guard_ = std::make_unique<safety::ActuatorGuard>(guard_params_, guard_->mode(), t0);
-  guard_clock_ = t0;
+  loop_ = std::make_unique<loop::PlantLoop>(setup_, LoopConfig(true), initial_mode_,
+                                            rt::MonotonicNs() + 2'000'000);
+  transport::CommandMsg cmd;
+  transport::CommandMsg on_time;
+  service::AllocationMeter meter(counters_);
+  const auto every = static_cast<std::uint64_t>(setup_.output_every);
   for (std::uint64_t k = 0; k < steps_ && !service::StopRequested() && !stop_directed_; ++k) {
-    std::int64_t tick = t0 + static_cast<std::int64_t>(k) * period_ns_;
-    rt::SleepUntilNs(tick);
-    // Woken more than half a period late, the host stalled this process: slip the schedule
-    // instead of cramming the missed periods, which would hold the force over them without
-    // giving the controller a chance — a building never pauses, only its simulator does.
-    if (const std::int64_t behind = rt::MonotonicNs() - tick; behind > period_ns_ / 2) {
-      t0 += behind;
-      tick += behind;
-      counters_.overruns.fetch_add(1, std::memory_order_relaxed);
-    }
-    const std::int64_t next_tick = tick + period_ns_;
-    TakeDirectives(k, GuardTime(tick));
-    period_valid_ = 0;
-    period_source_ = -1;
-    force = guard_->Force(GuardTime(tick));
+    rt::SleepUntilNs(loop_->TickOf(k));
+    TakeDirectives(rt::MonotonicNs());
     WaitForWind(k, false);
-    const sim::PlantOutput out = plant_.Output(state_);
-    const std::int64_t t_pub = rt::MonotonicNs();
-    // A sample still unanswered 1024 periods later is lost.
-    ledger.Publish(k, t_pub);
-    if (ledger.lost() != lost_seen) {
-      counters_.lost.fetch_add(ledger.lost() - lost_seen, std::memory_order_relaxed);
-      lost_seen = ledger.lost();
-    }
-    Publish(k, t_pub);
     const double* wind = WindRow(k);
-    int pos = 0;
-    double latency_us = -1.0;
-    transport::CommandMsg on_time;
+    loop_->NoteWindMissing(wind_missing_);
+    const sim::PlantOutput out = loop_->Begin(rt::MonotonicNs(), wind);
+    z_begin_ = loop_->state().z;
+    const std::int64_t t_pub = rt::MonotonicNs();
+    loop_->Published(t_pub);
+    Publish(out, t_pub);
+    bool have_on_time = false;
     // Until the period ends, and one more look after it: a command that arrived while this
     // process was stalled by the host counts before the watchdog judges the silence.
     for (bool last = false; !last;) {
       const std::int64_t now = rt::MonotonicNs();
-      last = now >= next_tick;
-      if (!commands_->Wait(std::chrono::nanoseconds(last ? 0 : next_tick - now))) continue;
+      const std::int64_t end = loop_->period_end_ns();
+      last = now >= end;
+      if (!commands_->Wait(std::chrono::nanoseconds(last ? 0 : end - now))) continue;
       while (commands_->Take(cmd)) {
-        const std::int64_t t_rx = GuardTime(rt::MonotonicNs());
-        counters_.samples_in.fetch_add(1, std::memory_order_relaxed);
-        command_deadline_.OnSample(t_rx);
-        const safety::Verdict v = Judge(cmd, k, t_rx);
-        const safety::Mode mode = guard_->mode();
-        const sim::CommandLedger::Result arrival = ledger.OnCommand(
-            cmd.k, k, v.reject == safety::Reject::kNone, v.applied,
-            mode == safety::Mode::kActive || mode == safety::Mode::kDegraded, t_rx);
-        // Only an applied command switches the force (not a rejected one, nor one held by the
-        // guard: SAFE, STANDBY, or a standby's while the primary owns).
-        if (arrival.arrival != sim::CommandLedger::Arrival::kOnTime &&
-            arrival.arrival != sim::CommandLedger::Arrival::kLate) {
-          continue;
-        }
-        const auto idx = static_cast<int>(std::clamp<std::int64_t>(
-            (t_rx - tick) * kSubsteps / period_ns_, pos, kSubsteps));
-        plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(idx - pos)], force, wind);
-        pos = idx;
-        force = guard_->Force(t_rx);
-        if (arrival.arrival == sim::CommandLedger::Arrival::kOnTime) {
-          latency_us = arrival.latency_us;
+        const auto r = Apply(cmd, rt::MonotonicNs());
+        if (r.arrival.arrival == sim::CommandLedger::Arrival::kOnTime) {
           on_time = cmd;
-        } else {
-          counters_.late.fetch_add(1, std::memory_order_relaxed);
-          AddLatency(arrival.latency_us);
-          if (recorder_) recorder_->AddLate(cmd.k, arrival.latency_us);
+          have_on_time = true;
         }
       }
     }
-    plant_.AdvancePartial(state_, parts[static_cast<std::size_t>(kSubsteps - pos)], force, wind);
-    Watch(k, GuardTime(rt::MonotonicNs()), out, wind, latency_us >= 0);
-    const bool next_floors = (k + 1) % static_cast<std::uint64_t>(every) == 0;
-    Record(k, out, force, latency_us, wind[setup_.wind.columns() - 1],
-           k % static_cast<std::uint64_t>(every) == 0, latency_us >= 0 ? &on_time : nullptr);
-    plant_.CompleteSample(state_, force, wind, next_floors ? &floor_accel_ : nullptr);
+    SyncCounters();
+    const bool next_floors = (k + 1) % every == 0;
+    const loop::PeriodReport r =
+        loop_->End(rt::MonotonicNs(), next_floors ? &floor_accel_ : nullptr);
+    ForwardEvents();
+    Record(r, r.latency_us, wind[setup_.wind.columns() - 1], k % every == 0,
+           have_on_time ? &on_time : nullptr);
     if (meter.Tick()) {
       counters_.deadline_missed.store(command_deadline_.Total(rt::MonotonicNs()),
                                       std::memory_order_relaxed);
@@ -488,8 +416,8 @@ void PlantService::RunRealtime() {
     }
   }
   // Commands of the last samples that never came are lost too.
-  ledger.Finish(std::min<std::uint64_t>(steps_, counters_.k.load() + 1));
-  counters_.lost.fetch_add(ledger.lost() - lost_seen, std::memory_order_relaxed);
+  loop_->Finish();
+  SyncCounters();
 }
 
 int PlantService::Run() {
@@ -498,14 +426,9 @@ int PlantService::Run() {
     return 0;
   }
   counters_.state.store(ServiceState::kRunning);
-  // The guard's clock: sample time in lockstep, the monotonic clock in realtime.
-  const std::int64_t t_start =
-      options_.pacing == service::Pacing::kLockstep ? 0 : rt::MonotonicNs();
-  guard_ = std::make_unique<safety::ActuatorGuard>(
-      guard_params_, options_.armed ? safety::Mode::kActive : safety::Mode::kStandby, t_start);
-  reported_mode_ = guard_->mode();
-  counters_.mode.store(static_cast<std::uint8_t>(reported_mode_));
-  spdlog::info("actuator starts {} (force limit {} N)", safety::ModeName(reported_mode_),
+  initial_mode_ = options_.armed ? safety::Mode::kActive : safety::Mode::kStandby;
+  counters_.mode.store(static_cast<std::uint8_t>(initial_mode_));
+  spdlog::info("actuator starts {} (force limit {} N)", safety::ModeName(initial_mode_),
                guard_params_.force_limit_n);
   spdlog::info("running {} steps ({} s) in {} pacing", steps_, steps_ * setup_.dt_s,
                options_.pacing == service::Pacing::kLockstep ? "lockstep" : "realtime");
@@ -518,9 +441,12 @@ int PlantService::Run() {
   events_.Info(counters_.k.load(), static_cast<double>(counters_.k.load()) * setup_.dt_s,
                "loop_finished", "the plant ran its last step");
   counters_.deadline_missed.store(command_deadline_.closed(), std::memory_order_relaxed);
-  counters_.rejected.fetch_add(static_cast<std::uint64_t>(state_.rejected_commands));
-  if (guard_->standby_ignored() > 0) {
-    spdlog::info("{} commands of the hot standby were not needed", guard_->standby_ignored());
+  if (loop_) {
+    counters_.rejected.fetch_add(static_cast<std::uint64_t>(loop_->state().rejected_commands));
+    if (loop_->guard().standby_ignored() > 0) {
+      spdlog::info("{} commands of the hot standby were not needed",
+                   loop_->guard().standby_ignored());
+    }
   }
   if (recorder_ && !recorder_->Close()) {
     throw std::runtime_error(options_.out + ": writing the plant record failed (disk full?)");
