@@ -1,4 +1,4 @@
-foreach(lib common model wind control safety loop config sim report transport record)
+foreach(lib common model wind control safety config sim loop faults report transport record)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})
   endif()

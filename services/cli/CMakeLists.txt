@@ -10,11 +10,12 @@ add_executable(amdtdc
   cmd_ctl.cpp
   cmd_campaign.cpp
   launch_process.cpp
-  launch_faults.cpp)
+  launch_faults.cpp
+  launch_results.cpp)
 target_link_libraries(amdtdc PRIVATE amdtdc::report amdtdc::sim amdtdc::transport amdtdc::safety
   spdlog::spdlog
   CLI11::CLI11)
-target_link_libraries(amdtdc PRIVATE amdtdc::record)
+target_link_libraries(amdtdc PRIVATE amdtdc::record amdtdc::faults amdtdc::loop)
 target_compile_definitions(amdtdc PRIVATE AMDTDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ProcessGroup on programs from /bin: it starts processes, hence integration.

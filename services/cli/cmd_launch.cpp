@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "launch.hpp"
 #include "launch_faults.hpp"
+#include "launch_results.hpp"
 
 namespace amdtdc::cli {
 namespace {
@@ -85,42 +86,33 @@ void Progress(const transport::StatusMsg& s, double duration_s, bool tty) {
   std::fflush(stderr);
 }
 
-struct LoopFigures {
-  double p50 = 0, p99 = 0, p999 = 0, max = 0;
+/// A launch's inputs, checked: the scenario, its setup and the faults.
+struct Prepared {
+  config::Scenario scenario;
+  sim::SimSetup setup;
+  std::vector<fault::FaultSpec> faults;
 };
 
-LoopFigures Percentiles(std::vector<double> v) {
-  LoopFigures f;
-  if (v.empty()) return f;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) {
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * v.size())) - 1)];
-  };
-  f.p50 = at(0.5);
-  f.p99 = at(0.99);
-  f.p999 = at(0.999);
-  f.max = v.back();
-  return f;
+config::Scenario ScenarioOf(const LaunchOptions& o) {
+  config::Scenario s = LoadScenario(o.scenario);
+  s.sim.duration_s = o.duration_s;
+  return s;
 }
 
-}  // namespace
-
-int Launch(const LaunchOptions& o) {
-  const auto t_start = std::chrono::steady_clock::now();
-  config::Scenario scenario = LoadScenario(o.scenario);
-  scenario.sim.duration_s = o.duration_s;
+Prepared Prepare(const LaunchOptions& o) {
+  config::Scenario scenario = ScenarioOf(o);
   sim::SimSetup setup = sim::BuildSetup(scenario, o.scenario.allow_unstable);
-  setup.steps = scenario.sim.steps();
-  if (!setup.wind.Covers(setup.steps)) {
+  Prepared p{std::move(scenario), std::move(setup), {}};
+  p.setup.steps = p.scenario.sim.steps();
+  if (!p.setup.wind.Covers(p.setup.steps)) {
     throw InputError("--duration " + std::to_string(o.duration_s) +
                      ": longer than the wind load in wind.csv");
   }
   if (std::find(o.external.begin(), o.external.end(), "plant") != o.external.end()) {
     throw InputError("--external plant: the plant must run here, its record makes the results");
   }
-  std::vector<fault::FaultSpec> faults;
-  for (const std::string& f : o.faults) faults.push_back(fault::ParseFaultSpec(f));
-  if (!faults.empty() && o.mode != "realtime") {
+  for (const std::string& f : o.faults) p.faults.push_back(fault::ParseFaultSpec(f));
+  if (!p.faults.empty() && o.mode != "realtime") {
     throw InputError("--fault needs --mode realtime: lockstep waits for every sample, so a "
                      "faulty service only stalls it");
   }
@@ -128,31 +120,23 @@ int Launch(const LaunchOptions& o) {
     throw InputError("--standby needs --mode realtime: in lockstep one controller answers each "
                      "sample");
   }
-  for (const fault::FaultSpec& f : faults) {
+  for (const fault::FaultSpec& f : p.faults) {
     if (f.at_s >= o.duration_s) {
       throw InputError("--fault '" + f.text + "': at " + std::to_string(f.at_s) +
                        " s, not before the end of the run (--duration " +
                        std::to_string(o.duration_s) + ")");
     }
   }
-  if (!faults.empty() && !std::isfinite(setup.actuator.force_limit_n)) {
+  if (!p.faults.empty() && !std::isfinite(p.setup.actuator.force_limit_n)) {
     throw InputError("--fault: actuator.force_limit_n is .inf, but the fail-safe's bounds are "
                      "relative to the force limit: set one, e.g. --set actuator.force_limit_n=150000");
   }
-  FaultRun fault_run(faults, setup.dt_s);
-  fault_run.ExportToChildren();
-  const fs::path dir = o.out;
-  PrepareOutDir(dir);
-  const fs::path logs = dir / "logs";
-  PrepareOutDir(logs);
-  fs::remove(dir / "plant" / "plant.csv");
+  return p;
+}
 
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-
+/// Starts every service that runs here; returns the names of all the run's services.
+std::vector<std::string> StartServices(const LaunchOptions& o, const fs::path& dir,
+                                       const fs::path& logs, ProcessGroup& group) {
   std::vector<std::string> common = {"--config", fs::absolute(o.scenario.config).string(),
                                      "--domain", std::to_string(o.domain),
                                      "--mode",   o.mode,
@@ -165,7 +149,6 @@ int Launch(const LaunchOptions& o) {
   std::vector<std::string> services(std::begin(kCoreServices), std::end(kCoreServices));
   if (o.standby) services.push_back("controller-standby");
   if (o.record) services.push_back("recorder");
-  ProcessGroup group;
   for (const std::string& s : services) {
     if (std::find(o.external.begin(), o.external.end(), s) != o.external.end()) continue;
     std::vector<std::string> args = common;
@@ -189,267 +172,210 @@ int Launch(const LaunchOptions& o) {
   for (const auto& c : group.children()) std::printf("amdtdc-%s[%d] ", c.name.c_str(), c.pid);
   std::printf("\n");
   std::fflush(stdout);
+  return services;
+}
 
-  transport::Participant participant({o.domain, "amdtdc-launch", {}});
-  auto heartbeats = participant.MakeReader<transport::HeartbeatMsg>(
-      transport::kHeartbeatTopic, transport::profile::kStatusReader);
-  auto statuses = participant.MakeReader<transport::StatusMsg>(transport::kStatusTopic,
-                                                               transport::profile::kStatusReader);
-  auto directives = participant.MakeWriter<transport::DirectiveMsg>(
-      transport::kDirectiveTopic, transport::profile::kDirectiveWriter);
-  auto events_in = participant.MakeReader<transport::EventMsg>(transport::kEventTopic,
-                                                               transport::profile::kEventReader);
-  auto events_out = participant.MakeWriter<transport::EventMsg>(transport::kEventTopic,
-                                                                transport::profile::kEventWriter);
-  // Only a fault run follows the loop sample by sample (to inject at the right time).
+/// The launcher's endpoints on the run's domain.
+struct LauncherEndpoints {
+  explicit LauncherEndpoints(int domain, bool follow_outputs)
+      : participant({domain, "amdtdc-launch", {}}),
+        heartbeats(participant.MakeReader<transport::HeartbeatMsg>(
+            transport::kHeartbeatTopic, transport::profile::kStatusReader)),
+        statuses(participant.MakeReader<transport::StatusMsg>(transport::kStatusTopic,
+                                                              transport::profile::kStatusReader)),
+        directives(participant.MakeWriter<transport::DirectiveMsg>(
+            transport::kDirectiveTopic, transport::profile::kDirectiveWriter)),
+        events_in(participant.MakeReader<transport::EventMsg>(transport::kEventTopic,
+                                                              transport::profile::kEventReader)),
+        events_out(participant.MakeWriter<transport::EventMsg>(transport::kEventTopic,
+                                                               transport::profile::kEventWriter)) {
+    // Only a fault run follows the loop sample by sample (to inject at the right time).
+    if (follow_outputs) {
+      outputs = participant.MakeReader<transport::PlantOutputMsg>(
+          transport::kPlantOutputTopic, transport::profile::kMonitorReader);
+    }
+  }
+  transport::Participant participant;
+  std::unique_ptr<transport::Reader<transport::HeartbeatMsg>> heartbeats;
+  std::unique_ptr<transport::Reader<transport::StatusMsg>> statuses;
+  std::unique_ptr<transport::Writer<transport::DirectiveMsg>> directives;
+  std::unique_ptr<transport::Reader<transport::EventMsg>> events_in;
+  std::unique_ptr<transport::Writer<transport::EventMsg>> events_out;
   std::unique_ptr<transport::Reader<transport::PlantOutputMsg>> outputs;
-  if (fault_run.active()) {
-    outputs = participant.MakeReader<transport::PlantOutputMsg>(transport::kPlantOutputTopic,
-                                                                transport::profile::kMonitorReader);
+};
+
+/// Orchestration of one run: the process group, the endpoints, and the steps of a launch.
+class Orchestra {
+ public:
+  Orchestra(const LaunchOptions& o, const Prepared& p, ProcessGroup& group, FaultRun& faults,
+            const fs::path& logs)
+      : o_(o), p_(p), group_(group), faults_(faults), logs_(logs),
+        ep_(o.domain, faults.active()) {}
+
+  /// 0 when every service reported ready; else the exit code (a user's signal).
+  int Discover(const std::vector<std::string>& services) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (true) {
+      if (const int s = CheckChildren()) return 128 + s;
+      heard_.Take(*ep_.heartbeats);
+      if (Missing(heard_, services, o_.domain, logs_).empty()) break;
+      if (Seconds(t0) > o_.discovery_timeout_s) {
+        Fail("discovery timed out after " +
+             std::to_string(static_cast<int>(o_.discovery_timeout_s)) +
+             " s: " + Missing(heard_, services, o_.domain, logs_));
+      }
+      ep_.heartbeats->Wait(std::chrono::milliseconds(50));
+    }
+    std::printf("all services matched in %.2f s; starting the loop\n", Seconds(t0));
+    std::fflush(stdout);
+    return 0;
   }
 
-  auto fail = [&](const std::string& why) {
-    group.StopAll(3000);
+  /// START (and ARM), then progress until the plant has run every step; faults on time.
+  /// 0, or the exit code of a user's signal.
+  int Run(RunFacts& facts) {
+    start_.seq = 1;
+    start_.t_ns = rt::MonotonicNs();
+    start_.kind = transport::DirectiveKind::kStart;
+    start_.target = "*";
+    ep_.directives->Write(start_);
+    if (o_.arm) {
+      // The actuator starts armed; the supervisor is told too, so that it re-arms an actuator
+      // that tripped before the supervisor saw it ACTIVE.
+      transport::DirectiveMsg arm = start_;
+      arm.seq = 2;
+      arm.kind = transport::DirectiveKind::kArm;
+      arm.target = "supervisor";
+      arm.reason = "amdtdc launch arms at start";
+      ep_.directives->Write(arm);
+    }
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    const auto t_run = std::chrono::steady_clock::now();
+    auto last_print = t_run;
+    const double print_every_s = tty ? 0.25 : 5.0;
+    const double run_timeout_s = o_.mode == "realtime" ? o_.duration_s + 30.0 : 1e9;
+    transport::StatusMsg status;
+    transport::PlantOutputMsg output;
+    double t_loop_s = 0.0;
+    while (true) {
+      if (const int s = CheckChildren()) return 128 + s;
+      heard_.Take(*ep_.heartbeats);
+      while (ep_.statuses->Take(status)) {
+      }
+      while (ep_.outputs && ep_.outputs->Take(output)) {
+        t_loop_s = static_cast<double>(output.k) * p_.setup.dt_s;
+        faults_.NoteActuator(t_loop_s, output.actuator_mode);
+      }
+      faults_.TakeEvents(*ep_.events_in);
+      faults_.Poll(t_loop_s, group_, *ep_.events_out);
+      if (faults_.PlantGone()) break;
+      if (heard_.last["plant"].state == ServiceState::kFinished) break;
+      if (Seconds(last_print) >= print_every_s) {
+        Progress(status, o_.duration_s, tty);
+        last_print = std::chrono::steady_clock::now();
+      }
+      if (Seconds(t_run) > run_timeout_s) Fail("the plant did not finish in time");
+      if (ep_.outputs) {
+        ep_.outputs->Wait(std::chrono::milliseconds(2));
+      } else {
+        ep_.heartbeats->Wait(std::chrono::milliseconds(50));
+      }
+    }
+    facts.run_wall_s = Seconds(t_run);
+    heard_.Take(*ep_.heartbeats);
+    if (tty) std::fprintf(stderr, "\n");
+    return 0;
+  }
+
+  /// STOP to everyone; they delete their DDS entities and exit 0. Fails if one did not.
+  void Stop(RunFacts& facts) {
+    for (const auto& c : group_.children()) {
+      if (c.running) facts.peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
+    }
+    faults_.Finish(group_);
+    transport::DirectiveMsg stop = start_;
+    stop.seq = 3;
+    stop.kind = transport::DirectiveKind::kStop;
+    ep_.directives->Write(stop);
+    if (!group_.WaitAll(5000)) group_.StopAll(3000);
+    heard_.Take(*ep_.heartbeats);  // every service's last heartbeat, sent as it stopped
+    for (const auto& c : group_.children()) {
+      if (!c.expected_exit && (c.exit_code != 0 || c.signal != 0)) Fail(Died(c));
+    }
+    faults_.TakeEvents(*ep_.events_in);
+    facts.last = heard_.last;
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& why) {
+    group_.StopAll(3000);
     throw std::runtime_error(why);
-  };
-  // The user's signal first: Ctrl-C reaches the services too, and they exit 0 of it.
-  auto check_children = [&] {
-    const ProcessGroup::Ended e = group.Poll(g_signal);
+  }
+  /// The user's signal first: Ctrl-C reaches the services too, and they exit 0 of it.
+  int CheckChildren() {
+    const ProcessGroup::Ended e = group_.Poll(g_signal);
     if (e.user_signal) {
-      group.StopAll(3000);
+      group_.StopAll(3000);
       std::fprintf(stderr, "\namdtdc: stopped by signal %d; every service stopped\n",
                    e.user_signal);
       return e.user_signal;
     }
-    if (e.died) fail(Died(*e.died));
+    if (e.died) Fail(Died(*e.died));
     return 0;
-  };
+  }
 
-  // 1. Discovery: every service reports ready (all its readers and writers matched).
-  Heard heard;
-  const auto t_discovery = std::chrono::steady_clock::now();
-  while (true) {
-    if (const int s = check_children()) return 128 + s;
-    heard.Take(*heartbeats);
-    if (Missing(heard, services, o.domain, logs).empty()) break;
-    if (Seconds(t_discovery) > o.discovery_timeout_s) {
-      fail("discovery timed out after " + std::to_string(static_cast<int>(o.discovery_timeout_s)) +
-           " s: " + Missing(heard, services, o.domain, logs));
-    }
-    heartbeats->Wait(std::chrono::milliseconds(50));
-  }
-  std::printf("all services matched in %.2f s; starting the loop\n", Seconds(t_discovery));
-  std::fflush(stdout);
+  const LaunchOptions& o_;
+  const Prepared& p_;
+  ProcessGroup& group_;
+  FaultRun& faults_;
+  fs::path logs_;
+  LauncherEndpoints ep_;
+  Heard heard_;
+  transport::DirectiveMsg start_;
+};
 
-  // 2. Run: START, then progress until the plant has run every step.
-  transport::DirectiveMsg start;
-  start.seq = 1;
-  start.t_ns = rt::MonotonicNs();
-  start.kind = transport::DirectiveKind::kStart;
-  start.target = "*";
-  directives->Write(start);
-  if (o.arm) {
-    // The actuator starts armed; the supervisor is told too, so that it re-arms an actuator
-    // that tripped before the supervisor saw it ACTIVE.
-    transport::DirectiveMsg arm = start;
-    arm.seq = 2;
-    arm.kind = transport::DirectiveKind::kArm;
-    arm.target = "supervisor";
-    arm.reason = "amdtdc launch arms at start";
-    directives->Write(arm);
-  }
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  const auto t_run = std::chrono::steady_clock::now();
-  auto last_print = t_run;
-  const double print_every_s = tty ? 0.25 : 5.0;
-  const double run_timeout_s = o.mode == "realtime" ? o.duration_s + 30.0 : 1e9;
-  transport::StatusMsg status;
-  transport::PlantOutputMsg output;
-  double t_loop_s = 0.0;
-  while (true) {
-    if (const int s = check_children()) return 128 + s;
-    heard.Take(*heartbeats);
-    while (statuses->Take(status)) {
-    }
-    while (outputs && outputs->Take(output)) {
-      t_loop_s = static_cast<double>(output.k) * setup.dt_s;
-      fault_run.NoteActuator(t_loop_s, output.actuator_mode);
-    }
-    fault_run.TakeEvents(*events_in);
-    fault_run.Poll(t_loop_s, group, *events_out);
-    if (fault_run.PlantGone()) break;
-    if (heard.last["plant"].state == ServiceState::kFinished) break;
-    if (Seconds(last_print) >= print_every_s) {
-      Progress(status, o.duration_s, tty);
-      last_print = std::chrono::steady_clock::now();
-    }
-    if (Seconds(t_run) > run_timeout_s) fail("the plant did not finish in time");
-    if (outputs) {
-      outputs->Wait(std::chrono::milliseconds(2));
-    } else {
-      heartbeats->Wait(std::chrono::milliseconds(50));
-    }
-  }
-  const double run_wall_s = Seconds(t_run);
-  heard.Take(*heartbeats);
-  if (tty) std::fprintf(stderr, "\n");
+}  // namespace
 
-  // 3. Stop: STOP to everyone; they delete their DDS entities and exit 0.
-  std::map<std::string, double> peak_rss_mb;
-  for (const auto& c : group.children()) {
-    if (c.running) peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
-  }
-  fault_run.Finish(group);
+int Launch(const LaunchOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const Prepared p = Prepare(o);
+  FaultRun fault_run(p.faults, p.setup.dt_s);
+  fault_run.ExportToChildren();
+  const fs::path dir = o.out;
+  PrepareOutDir(dir);
+  const fs::path logs = dir / "logs";
+  PrepareOutDir(logs);
+  fs::remove(dir / "plant" / "plant.csv");
 
-  transport::DirectiveMsg stop = start;
-  stop.seq = 3;
-  stop.kind = transport::DirectiveKind::kStop;
-  directives->Write(stop);
-  if (!group.WaitAll(5000)) group.StopAll(3000);
-  heard.Take(*heartbeats);  // every service's last heartbeat, sent as it stopped
-  for (const auto& c : group.children()) {
-    if (!c.expected_exit && (c.exit_code != 0 || c.signal != 0)) fail(Died(c));
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  ProcessGroup group;
+  const std::vector<std::string> services = StartServices(o, dir, logs, group);
+  RunFacts facts;
+  facts.dir = dir;
+  facts.t_start = t_start;
+  {
+    Orchestra run(o, p, group, fault_run, logs);
+    if (const int rc = run.Discover(services)) return rc;
+    if (const int rc = run.Run(facts)) return rc;
+    run.Stop(facts);
   }
-  fault_run.TakeEvents(*events_in);
   if (fault_run.plant_killed()) {
     const int rc = fault_run.WritePlantLostSummary(dir, o.mode, o.domain);
     if (o.report) {
       o.report->completed = false;
       o.report->faults = fault_run.outcomes();
       o.report->info_codes = fault_run.InfoCodes();
-      o.report->force_limit_n = setup.actuator.force_limit_n;
-      o.report->hold_s = scenario.safety.hold_s;
+      o.report->force_limit_n = p.setup.actuator.force_limit_n;
+      o.report->hold_s = p.scenario.safety.hold_s;
     }
     return rc;
   }
-
-  // 4. Results: the plant's record beside the uncontrolled twin computed here.
-  const NumericTable rec = ReadNumericCsv(dir / "plant" / "plant.csv");
-  const NumericTable floors = ReadNumericCsv(dir / "plant" / "floors.csv");
-  const int n = setup.building.dofs();
-  sim::Recording recording;
-  recording.every = setup.output_every;
-  sim::PairResult result;
-  result.uncontrolled = sim::RunUncontrolled(setup, &recording.uncontrolled, recording.every);
-  const sim::DivergenceLimits limits =
-      sim::DivergenceLimits::From(result.uncontrolled, setup.divergence_factor);
-  sim::MetricsAccumulator acc;
-  std::vector<double> latencies;
-  auto& c = recording.controlled;
-  bool stable = true;
-  double stopped_at = -1;
-  std::size_t fr = 0;
-  for (std::size_t r = 0; r < rec.rows(); ++r) {
-    const double accel = rec.at(r, 2), disp = rec.at(r, 3), applied = rec.at(r, 5);
-    if (stable && (std::abs(accel) > limits.accel_mps2 || std::abs(disp) > limits.disp_m)) {
-      stable = false;
-      stopped_at = rec.at(r, 1);
-    }
-    acc.Add(accel, disp, applied);
-    if (rec.at(r, 7) >= 0) latencies.push_back(rec.at(r, 7));
-    c.top_accel_full_mps2.push_back(accel);
-    if (r % static_cast<std::size_t>(recording.every) == 0 && fr < floors.rows()) {
-      c.top_accel_mps2.push_back(accel);
-      c.top_disp_m.push_back(disp);
-      c.force_command_n.push_back(rec.at(r, 6));
-      c.force_applied_n.push_back(applied);
-      for (int i = 0; i < n; ++i) c.floor_disp_m.push_back(floors.at(fr, 2 + i));
-      for (int i = 0; i < n; ++i) c.floor_accel_mps2.push_back(floors.at(fr, 2 + n + i));
-      ++fr;
-    }
-  }
-  // Commands that came after their period count in the latency figures too.
-  if (fs::exists(dir / "plant" / "late.csv")) {
-    const NumericTable late = ReadNumericCsv(dir / "plant" / "late.csv");
-    for (std::size_t r = 0; r < late.rows(); ++r) latencies.push_back(late.at(r, 1));
-  }
-  result.controlled = acc.Finish();
-  result.controlled.stable = stable;
-  result.controlled.stopped_at_s = stopped_at;
-  if (!stable) result.controlled.stop_reason = "top-floor response exceeded the divergence limit";
-  const transport::HeartbeatMsg& plant = heard.last["plant"];
-  result.controlled.rejected_commands = static_cast<std::int64_t>(plant.rejected);
-  const LoopFigures lat = Percentiles(latencies);
-
-  report::WriteTimeseriesCsv(dir / "timeseries.csv", setup, recording);
-  report::WritePsdCsv(dir / "psd.csv", setup, recording);
-  if (o.figures) report::PlotSimulate(dir, "launch " + o.mode + ", " + scenario.file.filename().string());
-  report::WriteSummaryJson(
-      dir / "summary.json", setup, result, Seconds(t_start), scenario.Describe(),
-      [&](JsonWriter& j) {
-        j.String("mode", o.mode);
-        j.Integer("domain", o.domain);
-        j.Number("run_wall_time_s", run_wall_s);
-        j.BeginArray("processes");
-        for (const auto& ch : group.children()) {
-          j.BeginObject().String("name", ch.name).Integer("pid", ch.pid);
-          j.Number("peak_resident_mb", peak_rss_mb[ch.name]);
-          j.Integer("loop_heap_allocations",
-                    static_cast<long long>(heard.last[ch.name].loop_allocations));
-          j.Integer("deadline_missed", static_cast<long long>(heard.last[ch.name].deadline_missed));
-          j.Integer("rejected", static_cast<long long>(heard.last[ch.name].rejected));
-          j.Integer("samples_in", static_cast<long long>(heard.last[ch.name].samples_in));
-          j.Integer("samples_out", static_cast<long long>(heard.last[ch.name].samples_out));
-          j.EndObject();
-        }
-        j.EndArray();
-        j.BeginObject("loop");
-        j.BeginObject("latency_us").Number("p50", lat.p50).Number("p99", lat.p99);
-        j.Number("p999", lat.p999).Number("max", lat.max).EndObject();
-        j.Integer("samples", static_cast<long long>(rec.rows()));
-        j.Integer("late_commands", static_cast<long long>(plant.late));
-        j.Integer("lost_commands", static_cast<long long>(plant.lost));
-        j.Integer("deadline_missed", static_cast<long long>(plant.deadline_missed));
-        j.Integer("rejected_commands", static_cast<long long>(plant.rejected));
-        j.Integer("plant_overruns", static_cast<long long>(plant.overruns));
-        j.Number("steps_per_s", static_cast<double>(rec.rows()) / run_wall_s);
-        j.EndObject();
-        fault_run.WriteJson(j, rec, recording.uncontrolled.top_accel_full_mps2,
-                            recording.uncontrolled.top_disp_m, recording.every,
-                            setup.actuator.force_limit_n);
-      });
-
-  // 5. The results table.
-  std::printf("\n%-28s %14s %14s\n", "", "controlled", "uncontrolled");
-  std::printf("%-28s %14.4g %14.4g\n", "peak top accel (m/s²)",
-              result.controlled.peak_top_accel_mps2, result.uncontrolled.peak_top_accel_mps2);
-  std::printf("%-28s %14.4g %14.4g\n", "rms top accel (m/s²)",
-              result.controlled.rms_top_accel_mps2, result.uncontrolled.rms_top_accel_mps2);
-  std::printf("%-28s %14.4g %14.4g\n", "peak top displacement (m)",
-              result.controlled.peak_top_disp_m, result.uncontrolled.peak_top_disp_m);
-  std::printf("%-28s %14.4g\n", "peak force (N)", result.controlled.peak_force_n);
-  std::printf("%-28s %14.4f  (%s)\n", "normalised peak accel", result.normalized_peak_accel(),
-              stable ? "stable" : "DIVERGED");
-  std::printf("\nloop (%s, %zu samples in %.1f s = %.0f steps/s)\n", o.mode.c_str(), rec.rows(),
-              run_wall_s, rec.rows() / run_wall_s);
-  std::printf("  latency output k → command k: p50 %.0f µs  p99 %.0f µs  p99.9 %.0f µs  max %.0f µs\n",
-              lat.p50, lat.p99, lat.p999, lat.max);
-  std::printf("  late commands %llu  lost %llu  deadline missed %llu  rejected %llu  plant "
-              "overruns %llu\n",
-              static_cast<unsigned long long>(plant.late),
-              static_cast<unsigned long long>(plant.lost),
-              static_cast<unsigned long long>(plant.deadline_missed),
-              static_cast<unsigned long long>(plant.rejected),
-              static_cast<unsigned long long>(plant.overruns));
-  fault_run.PrintTable();
-  if (o.report) {
-    LaunchReport& r = *o.report;
-    r.completed = rec.rows() == static_cast<std::size_t>(setup.steps);
-    r.stable = stable;
-    r.normalized_peak_accel = result.normalized_peak_accel();
-    r.samples = static_cast<long long>(rec.rows());
-    r.late = static_cast<long long>(plant.late);
-    r.lost = static_cast<long long>(plant.lost);
-    r.rejected = static_cast<long long>(plant.rejected);
-    r.force_limit_n = setup.actuator.force_limit_n;
-    r.hold_s = scenario.safety.hold_s;
-    r.faults = fault_run.outcomes();
-    r.info_codes = fault_run.InfoCodes();
-  }
-  std::printf("wrote %s/{summary.json,timeseries.csv,psd.csv%s}, logs in %s/\n",
-              dir.string().c_str(), o.figures ? ",timeseries.png,psd.png" : "",
-              logs.string().c_str());
-  return 0;
+  return WriteLaunchResults(o, p.scenario, p.setup, group, facts, fault_run);
 }
 
 }  // namespace amdtdc::cli

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "amdtdc/common/realtime.hpp"
+#include "amdtdc/loop/plant_record.hpp"
 #include "amdtdc/safety/modes.hpp"
 
 namespace amdtdc::cli {
@@ -17,9 +18,6 @@ namespace {
 using fault::Kind;
 using fault::Target;
 
-// plant.csv columns (services/plant/record.cpp).
-constexpr std::size_t kColT = 1, kColAccel = 2, kColDisp = 3, kColForce = 6, kColMode = 11,
-                      kColValid = 12;
 
 std::string ProcessName(Target t) {
   switch (t) {
@@ -32,44 +30,7 @@ std::string ProcessName(Target t) {
   }
 }
 
-int Severity(const std::string& mode) {
-  if (mode == "SAFE") return 3;
-  if (mode == "DEGRADED") return 2;
-  if (mode == "ACTIVE") return 1;
-  return 0;
-}
-
 }  // namespace
-
-std::vector<std::string> DetectingCodes(const fault::FaultSpec& f) {
-  const std::vector<std::string> controller_gone = {
-      "plant:command_gap", "plant:command_timeout", "supervisor:controller_lost",
-      "supervisor:primary_controller_lost", "plant:standby_takeover"};
-  switch (f.target) {
-    case Target::kController:
-      return controller_gone;
-    case Target::kSensor:
-      switch (f.kind) {
-        case Kind::kStuck: return {"controller:measurement_stuck"};
-        case Kind::kNan: return {"controller:measurement_non_finite"};
-        case Kind::kSpike: return {"controller:measurement_spike", "controller:measurement_out_of_range"};
-        default:  // dropout, stop: the stream falls silent
-          return {"controller:measurement_gap", "controller:measurement_lost",
-                  "plant:command_gap", "supervisor:sensor_lost"};
-      }
-    case Target::kCommand:
-      if (f.kind == Kind::kCorrupt) return {"plant:command_corrupt"};
-      return {"plant:command_missing", "plant:command_gap", "plant:command_stale"};
-    case Target::kPlant:
-      return {"supervisor:plant_silent", "supervisor:plant_lost", "controller:measurement_gap",
-              "controller:measurement_lost"};
-    case Target::kSupervisor:
-      return {"supervisor:supervisor_recovered"};
-    case Target::kWind:
-      return {"plant:wind_missing", "supervisor:wind_lost"};
-  }
-  return {};
-}
 
 FaultRun::FaultRun(std::vector<fault::FaultSpec> faults, double dt_s) : dt_s_(dt_s) {
   for (fault::FaultSpec& f : faults) {
@@ -171,128 +132,29 @@ void FaultRun::Finish(ProcessGroup& group) {
 
 void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel,
                         const std::vector<double>& uncontrolled_disp, int every) {
+  std::vector<faults::Event> events;
+  events.reserve(events_.size());
+  for (const transport::EventMsg& e : events_) {
+    events.push_back({e.source, e.t_ns, e.t_s, static_cast<faults::Event::Kind>(e.kind), e.code,
+                      e.to_mode});
+  }
+  std::vector<faults::PlantRow> rows;
+  if (rec.rows() > 0) {
+    using loop::PlantColumn;
+    const loop::PlantColumns col(rec.columns, "plant/plant.csv");
+    rows.reserve(rec.rows());
+    for (std::size_t r = 0; r < rec.rows(); ++r) {
+      rows.push_back({rec.at(r, col[PlantColumn::kT]), rec.at(r, col[PlantColumn::kTopAccel]),
+                      rec.at(r, col[PlantColumn::kTopDisp]),
+                      rec.at(r, col[PlantColumn::kForceCommand]),
+                      static_cast<int>(rec.at(r, col[PlantColumn::kActuatorMode])),
+                      rec.at(r, col[PlantColumn::kCommandValid]) > 0});
+    }
+  }
+  const faults::Twin twin{uncontrolled_accel, uncontrolled_disp, every};
   outcomes_.clear();
   for (const Injection& i : injections_) {
-    FaultOutcome o;
-    o.spec = i.spec.text;
-    o.injected_at_s = i.injected_at_s;
-    if (i.injected_at_s < 0) {
-      outcomes_.push_back(o);
-      continue;
-    }
-    const double t0 = i.injected_at_s - 0.5 * dt_s_;
-    // What happens once the loop has finished (the silence of stopping services) is no
-    // detection of anything.
-    double t_end = 1e300;
-    for (const transport::EventMsg& e : events_) {
-      if (e.source == "plant" && e.code == "loop_finished") t_end = e.t_s;
-    }
-    // The supervisor's mode when the fault came (a stall of the host may have made it SAFE
-    // or DEGRADED already).
-    std::string mode_at = "STANDBY";
-    for (const transport::EventMsg& e : events_) {
-      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition && e.t_s < t0) {
-        mode_at = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
-      }
-    }
-    o.mode_at_injection = mode_at;
-    if (mode_at == "SAFE") o.supervisor_safe_at_s = i.injected_at_s;
-    // Detection and recovery from the events: only the alarms that detect this kind of
-    // fault count; the others (a stall of the host, the fault's consequences) are listed.
-    const std::vector<std::string> detecting = DetectingCodes(i.spec);
-    int worst = 0;
-    std::int64_t detected_ns = 0;
-    for (const transport::EventMsg& e : events_) {
-      if (e.source == "launcher" || e.t_s < t0 || e.t_s > t_end) continue;
-      const std::string what = e.source + ":" + e.code;
-      const bool detects =
-          std::find(detecting.begin(), detecting.end(), what) != detecting.end();
-      // The first to notice, by the host's clock (a stopped process reports late).
-      if (detects && (o.detected_at_s < 0 || e.t_ns < detected_ns)) {
-        o.detected_at_s = e.t_s;
-        o.detected_by = what;
-        detected_ns = e.t_ns;
-      } else if (!detects && (e.kind == transport::EventKind::kAlarm ||
-                              e.kind == transport::EventKind::kTransition)) {
-        if (o.unrelated.size() < 20) o.unrelated.push_back(what);
-      }
-      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition &&
-          e.to_mode == static_cast<std::uint8_t>(safety::Mode::kSafe)) {
-        ++o.safe_transitions;
-      }
-      if (e.kind == transport::EventKind::kInfo && e.code == "standby_takeover" &&
-          o.takeover_at_s < 0) {
-        o.takeover_at_s = e.t_s;
-      }
-      // A restarted supervisor has recovered once it has taken up the actuator's mode.
-      if (e.kind == transport::EventKind::kInfo && e.code == "supervisor_recovered" &&
-          o.recovered_at_s < 0) {
-        o.recovered_at_s = e.t_s;
-      }
-      if (e.source == "supervisor" && e.kind == transport::EventKind::kTransition &&
-          e.code != "loop_finished") {
-        // The mode the fault led to: the supervisor's first transition after it (later ones
-        // may be the host's own stalls).
-        const std::string to = safety::ModeName(static_cast<safety::Mode>(e.to_mode));
-        if (o.mode_reached.empty()) {
-          // Already in a mode at least as severe: the fault kept it there.
-          o.mode_reached = Severity(mode_at) >= 2 && Severity(to) < Severity(mode_at) ? mode_at : to;
-          worst = Severity(o.mode_reached);
-        }
-        if (to == "SAFE" && o.supervisor_safe_at_s < 0) o.supervisor_safe_at_s = e.t_s;
-        if (to == "ACTIVE" && worst >= 2 && o.recovered_at_s < 0) o.recovered_at_s = e.t_s;
-      }
-    }
-    if (o.mode_reached.empty()) o.mode_reached = mode_at == "STANDBY" ? "ACTIVE" : mode_at;
-    // With a hot standby, control recovers when the standby takes over.
-    if (o.takeover_at_s >= 0 && (o.recovered_at_s < 0 || o.takeover_at_s < o.recovered_at_s)) {
-      o.recovered_at_s = o.takeover_at_s;
-    }
-    // The plant's record from the injection on. The response is compared with the
-    // uncontrolled twin's while the fault acts: until control resumes (or the end).
-    const double t_resumed = o.recovered_at_s >= 0 ? o.recovered_at_s : 1e300;
-    double prev = std::nan("");
-    double last_valid = -1;
-    for (std::size_t r = 0; r < rec.rows(); ++r) {
-      const double t = rec.at(r, kColT), f = rec.at(r, kColForce);
-      // The uncontrolled envelope: the twin's peak from the start until control resumes.
-      if (r < uncontrolled_accel.size() && t <= t_resumed) {
-        o.uncontrolled_envelope_mps2 =
-            std::max(o.uncontrolled_envelope_mps2, std::abs(uncontrolled_accel[r]));
-      }
-      const std::size_t d = r / static_cast<std::size_t>(std::max(every, 1));
-      if (d < uncontrolled_disp.size() && t <= t_resumed) {
-        o.uncontrolled_disp_envelope_m =
-            std::max(o.uncontrolled_disp_envelope_m, std::abs(uncontrolled_disp[d]));
-      }
-      if (!std::isfinite(f)) ++o.non_finite_forces;
-      if (t < t0) {
-        prev = f;
-        if (rec.at(r, kColValid) > 0) last_valid = t;
-        continue;
-      }
-      // Force steps of the fault's own course: until 0.2 s after control resumed (the blend
-      // is 50 ms); later ones belong to whatever happens next.
-      if (std::isfinite(prev) && std::isfinite(f) && t <= t_resumed + 0.2) {
-        o.max_force_step_n = std::max(o.max_force_step_n, std::abs(f - prev));
-      }
-      prev = f;
-      o.peak_force_after_n = std::max(o.peak_force_after_n, std::abs(f));
-      if (t <= t_resumed) {
-        o.peak_accel_after_mps2 =
-            std::max(o.peak_accel_after_mps2, std::abs(rec.at(r, kColAccel)));
-        o.peak_disp_after_m = std::max(o.peak_disp_after_m, std::abs(rec.at(r, kColDisp)));
-      }
-      if (o.actuator_safe_at_s < 0) {
-        if (static_cast<int>(rec.at(r, kColMode)) == 3) {
-          o.actuator_safe_at_s = t;
-          o.last_valid_command_s = last_valid;
-        } else if (rec.at(r, kColValid) > 0) {
-          last_valid = t;
-        }
-      }
-    }
-    outcomes_.push_back(o);
+    outcomes_.push_back(faults::Evaluate(i.spec, i.injected_at_s, dt_s_, events, rows, twin));
   }
 }
 

@@ -7,39 +7,15 @@
 #include "amdtdc/common/csv.hpp"
 #include "amdtdc/common/fault_spec.hpp"
 #include "amdtdc/common/json.hpp"
+#include "amdtdc/faults/outcome.hpp"
 #include "amdtdc/transport/participant.hpp"
 #include "launch.hpp"
 
 namespace amdtdc::cli {
 
-/// What one injected fault did, from the run's events and the plant's record (summary.json
-/// `faults`, the campaign's rows). Times are simulated seconds; −1: did not happen.
-struct FaultOutcome {
-  std::string spec;
-  double injected_at_s = -1;
-  double detected_at_s = -1;
-  std::string detected_by;        ///< "source:code" of the first detecting alarm (DetectingCodes) after it
-  std::vector<std::string> unrelated;  ///< "source:code" of the other alarms and transitions meanwhile
-  int safe_transitions = 0;       ///< supervisor transitions to SAFE from the injection to the end
-  double recovered_at_s = -1;     ///< supervisor back to ACTIVE (or the standby took over)
-  double max_force_step_n = 0;    ///< largest |Δforce| between periods, injection to 0.2 s after recovery
-  std::string mode_at_injection;  ///< the supervisor's mode when the fault came
-  std::string mode_reached;       ///< the supervisor's first new mode after the injection
-  double actuator_safe_at_s = -1; ///< first period the actuator was SAFE after it
-  double last_valid_command_s = -1;  ///< last period with a valid command before that
-  double supervisor_safe_at_s = -1;
-  double takeover_at_s = -1;      ///< standby_takeover event
-  double peak_force_after_n = 0;
-  double peak_accel_after_mps2 = 0;        ///< top floor, from the injection until control resumes
-  double uncontrolled_envelope_mps2 = 0;  ///< the uncontrolled twin's envelope: its peak from the start until then
-  double peak_disp_after_m = 0;          ///< top floor, from the injection until control resumes
-  double uncontrolled_disp_envelope_m = 0;  ///< the twin's peak displacement from the start until then
-  long long non_finite_forces = 0;
-};
-
-/// The "source:code" events that detect a fault of this kind (docs/safety.md, fault table):
-/// only these count as its detection; every other event after it is listed as unrelated.
-std::vector<std::string> DetectingCodes(const fault::FaultSpec& f);
+/// What one injected fault did (libs/faults: evaluated from the run's events and the plant's
+/// record).
+using FaultOutcome = faults::Outcome;
 
 /// The faults of one `amdtdc launch --fault ...` run: exports the message faults to the
 /// services' fault layer, injects the process faults on time, gathers every event, and

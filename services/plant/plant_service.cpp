@@ -61,6 +61,8 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
   // Without a force limit the guard still refuses non-finite commands; its limit is then so
   // large that it never acts.
   guard_params_ = loop::GuardParamsOf(safety, setup.actuator.force_limit_n);
+  directive_.target.reserve(64);
+  directive_.reason.reserve(512);
 }
 
 loop::PlantLoopConfig PlantService::LoopConfig(bool realtime) const {
@@ -74,7 +76,7 @@ loop::PlantLoopConfig PlantService::LoopConfig(bool realtime) const {
 }
 
 void PlantService::TakeDirectives(std::int64_t now_ns) {
-  transport::DirectiveMsg d;
+  transport::DirectiveMsg& d = directive_;
   while (directives_->Take(d)) {
     if (d.target != "*" && d.target != options_.name) continue;
     if (d.kind == transport::DirectiveKind::kStop) stop_directed_ = true;
@@ -84,7 +86,11 @@ void PlantService::TakeDirectives(std::int64_t now_ns) {
     // A latched SAFE is carried in the heartbeat, for a supervisor that restarts.
     const bool safe = loop_->guard().mode() == safety::Mode::kSafe;
     counters_.latched.store(safe && d.latched, std::memory_order_relaxed);
-    counters_.SetDetail(safe ? d.reason : std::string());
+    if (safe) {
+      counters_.SetDetail(d.reason);
+    } else {
+      counters_.SetDetail(std::string());
+    }
   }
 }
 

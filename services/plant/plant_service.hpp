@@ -73,6 +73,7 @@ class PlantService {
   safety::Mode initial_mode_ = safety::Mode::kStandby;
   std::unique_ptr<loop::PlantLoop> loop_;
   service::EventPublisher events_;
+  transport::DirectiveMsg directive_;    ///< reused: taking a directive does not allocate
   service::EventText directive_reason_;  ///< the last directive's, for its transition event
   bool stop_directed_ = false;
   std::uint64_t reader_rejected_seen_ = 0;

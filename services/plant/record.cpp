@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "amdtdc/common/realtime.hpp"
+#include "amdtdc/loop/plant_record.hpp"
 
 namespace amdtdc::plant {
 namespace {
@@ -30,11 +31,14 @@ Recorder::Recorder(const std::filesystem::path& dir, int floors)
   floors_file_ = std::fopen((dir_ / "floors.csv.tmp").c_str(), "wb");
   late_file_ = std::fopen((dir_ / "late.csv.tmp").c_str(), "wb");
   if (!plant_file_ || !floors_file_ || !late_file_) {
+    // Close what did open: a half-opened record must not leak its files.
+    for (std::FILE** f : {&plant_file_, &floors_file_, &late_file_}) {
+      if (*f) std::fclose(*f);
+      *f = nullptr;
+    }
     throw std::runtime_error(dir_.string() + ": cannot write the plant record (plant.csv)");
   }
-  std::fputs("k,t_s,top_accel_mps2,top_disp_m,top_vel_mps,force_applied_n,force_command_n,"
-             "latency_us,wind_top_n,sensor_us,controller_us,actuator_mode,command_valid,"
-             "command_source\n", plant_file_);
+  std::fputs(loop::PlantCsvHeader().c_str(), plant_file_);
   std::string h = "k,t_s";
   for (int i = 1; i <= floors; ++i) h += ",x" + std::to_string(i) + "_m";
   for (int i = 1; i <= floors; ++i) h += ",a" + std::to_string(i) + "_mps2";

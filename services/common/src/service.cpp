@@ -67,6 +67,7 @@ void RequestStop() { g_stop.store(true); }
 
 void Counters::SetDetail(const std::string& d) {
   std::lock_guard<std::mutex> lock(detail_mutex);
+  if (detail.capacity() < 512) detail.reserve(512);  // once: later details reuse the room
   detail = d;
 }
 
@@ -273,7 +274,14 @@ bool WaitForStart(transport::Reader<transport::DirectiveMsg>& directives, const 
 }
 
 bool StopDirected(transport::Reader<transport::DirectiveMsg>& directives, const std::string& name) {
-  transport::DirectiveMsg d;
+  // Reused, with room for the usual target and reason: a loop that polls for STOP does not
+  // allocate for every directive meant for another service.
+  thread_local transport::DirectiveMsg d = [] {
+    transport::DirectiveMsg m;
+    m.target.reserve(64);
+    m.reason.reserve(512);
+    return m;
+  }();
   bool stop = false;
   while (directives.Take(d)) {
     if ((d.target == "*" || d.target == name) && d.kind == transport::DirectiveKind::kStop) {
