@@ -3,7 +3,9 @@
 // fault) and asserts the row's bounds from its summary.json (docs/safety.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <regex>
 
 #include "../test_util.hpp"
@@ -196,35 +198,33 @@ TEST(FaultCampaign, WindKilledThePlantHoldsAndSaysWhy) {
   EXPECT_TRUE(by == "plant:wind_missing" || by == "supervisor:wind_lost") << r.summary;
 }
 
-TEST(FaultCampaign, ControllerStalled30msIsRiddenThrough) {
-  const Row r = RunRow("controller-stall-30ms", 56);
+/// The 30 ms stall of each loop process, and the 500 ms stall of the two that the loop can do
+/// without for that long: ridden through.
+struct Stall {
+  const char* row;
+  int domain_offset;
+  friend void PrintTo(const Stall& s, std::ostream* os) { *os << s.row; }
+};
+
+class RiddenThrough : public ::testing::TestWithParam<Stall> {};
+
+TEST_P(RiddenThrough, NoSafeStableAndNormalisedPeakWithinBound) {
+  const Row r = RunRow(GetParam().row, GetParam().domain_offset);
   ExpectCampaignPass(r);
   ExpectRiddenThrough(r);
 }
 
-TEST(FaultCampaign, PlantStalled30msIsRiddenThrough) {
-  const Row r = RunRow("plant-stall-30ms", 57);
-  ExpectCampaignPass(r);
-  ExpectRiddenThrough(r);
-}
-
-TEST(FaultCampaign, SensorStalled30msIsRiddenThrough) {
-  const Row r = RunRow("sensor-stall-30ms", 58);
-  ExpectCampaignPass(r);
-  ExpectRiddenThrough(r);
-}
-
-TEST(FaultCampaign, WindStalled30msIsRiddenThrough) {
-  const Row r = RunRow("wind-stall-30ms", 59);
-  ExpectCampaignPass(r);
-  ExpectRiddenThrough(r);
-}
-
-TEST(FaultCampaign, SupervisorStalled30msIsRiddenThrough) {
-  const Row r = RunRow("supervisor-stall-30ms", 60);
-  ExpectCampaignPass(r);
-  ExpectRiddenThrough(r);
-}
+INSTANTIATE_TEST_SUITE_P(
+    FaultCampaign, RiddenThrough,
+    ::testing::Values(Stall{"controller-stall-30ms", 56}, Stall{"plant-stall-30ms", 57},
+                      Stall{"sensor-stall-30ms", 58}, Stall{"wind-stall-30ms", 59},
+                      Stall{"supervisor-stall-30ms", 60}, Stall{"wind-stall-500ms", 63},
+                      Stall{"supervisor-stall-500ms", 64}),
+    [](const ::testing::TestParamInfo<Stall>& i) {
+      std::string n = i.param.row;
+      std::replace(n.begin(), n.end(), '-', '_');
+      return n;
+    });
 
 TEST(FaultCampaign, PlantStalled500msGoesSafeAndComesBack) {
   const Row r = RunRow("plant-stall-500ms", 61);
@@ -238,18 +238,6 @@ TEST(FaultCampaign, SensorStalled500msGoesSafeAfterTheHoldAndComesBack) {
   ExpectCampaignPass(r);
   ExpectSafeAfterTheHold(r);
   EXPECT_GT(r.Get("recovered_at_s"), r.Get("injected_at_s") + 0.5) << r.summary;
-}
-
-TEST(FaultCampaign, WindStalled500msIsRiddenThrough) {
-  const Row r = RunRow("wind-stall-500ms", 63);
-  ExpectCampaignPass(r);
-  ExpectRiddenThrough(r);
-}
-
-TEST(FaultCampaign, SupervisorStalled500msTheLoopRunsOn) {
-  const Row r = RunRow("supervisor-stall-500ms", 64);
-  ExpectCampaignPass(r);
-  ExpectRiddenThrough(r);
 }
 
 }  // namespace

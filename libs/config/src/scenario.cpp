@@ -447,21 +447,23 @@ void ReadSafety(const Reader& r, SafetyConfig& c) {
   }
   c.stuck_samples = static_cast<int>(r.Integer("safety.stuck_samples", c.stuck_samples, 2, "samples"));
   // Cross-field rules of the tiers, checked here so that a service never starts with them.
-  auto order = [&](const char* key, double v, const char* other, double w, const char* fix) {
+  auto order = [&](const char* key, double v, const char* relation, const char* other, double w,
+                   const char* why) {
     Fail(r.Where(r.Has(key) ? key : other), std::string(key) + " = " + Num(v) + " s must be " +
-                                                fix + " " + other + " = " + Num(w) + " s");
+                                                relation + " " + other + " = " + Num(w) +
+                                                " s: " + why);
   };
   if (!(c.takeover_s < c.command_timeout_s)) {
-    order("safety.takeover_s", c.takeover_s, "safety.command_timeout_s", c.command_timeout_s,
-          "below (a hot standby takes over before the actuator reports a gap)");
+    order("safety.takeover_s", c.takeover_s, "below", "safety.command_timeout_s",
+          c.command_timeout_s, "a hot standby takes over before the actuator reports a gap");
   }
   if (!(c.hold_s >= c.command_timeout_s)) {
-    order("safety.hold_s", c.hold_s, "safety.command_timeout_s", c.command_timeout_s,
-          "at least (the hold follows the gap)");
+    order("safety.hold_s", c.hold_s, "at least", "safety.command_timeout_s", c.command_timeout_s,
+          "the hold follows the gap");
   }
   if (!(c.hold_s >= c.measurement_gap_s)) {
-    order("safety.hold_s", c.hold_s, "safety.measurement_gap_s", c.measurement_gap_s,
-          "at least (the hold follows the gap)");
+    order("safety.hold_s", c.hold_s, "at least", "safety.measurement_gap_s", c.measurement_gap_s,
+          "the hold follows the gap");
   }
 }
 

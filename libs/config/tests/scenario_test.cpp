@@ -110,6 +110,18 @@ INSTANTIATE_TEST_SUITE_P(
                 "FILE:6: safety.command_timeout_s = 0: must be a finite number > 0"},
         BadCase{"SafetyStuckTooFew", kB + "safety:\n  stuck_samples: 1\n", {},
                 "FILE:6: safety.stuck_samples = 1: expected a whole number >= 2 (samples)"},
+        // The tiers' order, checked when the scenario is read (it was only at the plant's
+        // start, in nanoseconds).
+        BadCase{"TakeoverNotBelowTheGap", kB + "safety:\n  takeover_s: 0.005\n", {},
+                "FILE:6: safety.takeover_s = 0.005 s must be below safety.command_timeout_s = "
+                "0.005 s: a hot standby takes over before the actuator reports a gap"},
+        BadCase{"HoldBelowTheCommandGap", kB + "safety:\n  hold_s: 0.002\n", {},
+                "FILE:6: safety.hold_s = 0.002 s must be at least safety.command_timeout_s = "
+                "0.005 s: the hold follows the gap"},
+        BadCase{"HoldBelowTheMeasurementGap",
+                kB + "safety:\n  measurement_gap_s: 0.08\n", {},
+                "FILE:6: safety.hold_s = 0.05 s must be at least safety.measurement_gap_s = "
+                "0.08 s: the hold follows the gap"},
         BadCase{"WrongType", kB + "sim:\n  dt_s: fast\n", {},
                 "FILE:6: sim.dt_s = 'fast': expected a number (s)"},
         BadCase{"ListExpected", kB + "sim:\n  dt_s: [1, 2]\n", {},

@@ -41,6 +41,22 @@ struct Driver {
         law(Preset().tdc),
         wind(static_cast<std::size_t>(Preset().wind.columns())) {}
 
+  /// Begins the next period on time and publishes its output; returns the output and its tick.
+  std::pair<sim::PlantOutput, std::int64_t> Open() {
+    const std::uint64_t k = loop.k();
+    const std::int64_t tick = loop.TickOf(k);
+    const sim::PlantOutput out =
+        loop.Begin(tick, Preset().wind.RampedRow(static_cast<std::int64_t>(k), wind.data()));
+    loop.Published(tick);
+    return {out, tick};
+  }
+  PeriodReport Close() {
+    const PeriodReport r = loop.End(loop.period_end_ns());
+    PlantEvent e;
+    while (loop.TakeEvent(e)) events.push_back(e);
+    return r;
+  }
+
   /// One period. answer_after_ns < 0: no command this period.
   PeriodReport Period(std::int64_t answer_after_ns, std::int64_t late_by_ns = 0) {
     const std::uint64_t k = loop.k();
@@ -173,15 +189,11 @@ TEST(PlantLoop, LateCommandsAreCountedAndTimedFromTheirOwnSample) {
   for (int k = 0; k < 300; ++k) d.Period(300'000);
   // Period 300 gets no command in time; its command comes 0.2 ms into period 301.
   const std::uint64_t k = d.loop.k();
-  const std::int64_t tick = d.loop.TickOf(k);
-  const sim::PlantOutput out = d.loop.Begin(tick, Preset().wind.RampedRow(static_cast<std::int64_t>(k), d.wind.data()));
-  d.loop.Published(tick);
-  const PeriodReport missed = d.loop.End(d.loop.period_end_ns());
-  EXPECT_FALSE(missed.on_time);
-  d.loop.Begin(d.loop.TickOf(k + 1), Preset().wind.RampedRow(static_cast<std::int64_t>(k + 1), d.wind.data()));
-  d.loop.Published(d.loop.TickOf(k + 1));
+  const sim::PlantOutput out = d.Open().first;
+  EXPECT_FALSE(d.Close().on_time);
+  const std::int64_t next_tick = d.Open().second;
   const auto r = d.loop.OnCommand({k, d.law.Update(d.state, sim::Sample(out)), 0},
-                                  d.loop.TickOf(k + 1) + 200'000);
+                                  next_tick + 200'000);
   EXPECT_EQ(r.arrival.arrival, sim::CommandLedger::Arrival::kLate);
   EXPECT_NEAR(r.arrival.latency_us, 1200.0, 1e-6);
   EXPECT_EQ(d.loop.ledger().late(), 1u);
@@ -201,16 +213,14 @@ TEST(PlantLoop, AnIgnoredStandbyCommandDoesNotHideThePrimarysOnTimeCommand) {
   Driver d(true);
   for (int k = 0; k < 100; ++k) d.Period(300'000);
   const std::uint64_t k = d.loop.k();
-  const std::int64_t tick = d.loop.TickOf(k);
-  const sim::PlantOutput out = d.loop.Begin(tick, Preset().wind.RampedRow(static_cast<std::int64_t>(k), d.wind.data()));
-  d.loop.Published(tick);
+  const auto [out, tick] = d.Open();
   const double f = d.law.Update(d.state, sim::Sample(out));
   const auto standby = d.loop.OnCommand({k, f, 1}, tick + 200'000);
   EXPECT_FALSE(standby.verdict.applied);
   const auto primary = d.loop.OnCommand({k, f, 0}, tick + 300'000);
   EXPECT_TRUE(primary.verdict.applied);
   EXPECT_EQ(primary.arrival.arrival, sim::CommandLedger::Arrival::kOnTime);
-  const PeriodReport r = d.loop.End(d.loop.period_end_ns());
+  const PeriodReport r = d.Close();
   EXPECT_TRUE(r.on_time);
   EXPECT_EQ(r.command_source, 0);
   EXPECT_NEAR(r.latency_us, 300.0, 1e-6);
@@ -221,13 +231,9 @@ TEST(PlantLoop, ForceAtItsLimitForTheAlarmTimeRaisesForceSaturated) {
   Driver d(true, c);
   for (int k = 0; k < 2000; ++k) {
     const std::uint64_t kk = d.loop.k();
-    const std::int64_t tick = d.loop.TickOf(kk);
-    d.loop.Begin(tick, Preset().wind.RampedRow(static_cast<std::int64_t>(kk), d.wind.data()));
-    d.loop.Published(tick);
+    const std::int64_t tick = d.Open().second;
     d.loop.OnCommand({kk, 1500.0, 0}, tick + 300'000);  // beyond the limit, below 2 × it
-    d.loop.End(d.loop.period_end_ns());
-    PlantEvent e;
-    while (d.loop.TakeEvent(e)) d.events.push_back(e);
+    d.Close();
   }
   EXPECT_GE(d.Count(Kind::kAlarm, safety::Alarm::kForceSaturated), 1);
   EXPECT_EQ(d.events.front().k, 999u);  // the 1000th saturated period: 1 s
@@ -242,12 +248,9 @@ TEST(PlantLoop, NoPeriodAllocatesThroughGapsTripsRideThroughsAndRejections) {
     for (int k = 0; k < 60; ++k) d.Period(-1);       // gap, hold, trip
     for (int k = 0; k < 200; ++k) d.Period(300'000);  // ride-through, control
     const std::uint64_t kk = d.loop.k();
-    d.loop.Begin(d.loop.TickOf(kk), Preset().wind.RampedRow(static_cast<std::int64_t>(kk), d.wind.data()));
-    d.loop.Published(d.loop.TickOf(kk));
-    d.loop.OnCommand({kk, std::nan(""), 0}, d.loop.TickOf(kk) + 100'000);  // rejected
-    d.loop.End(d.loop.period_end_ns());
-    PlantEvent e;
-    while (d.loop.TakeEvent(e)) d.events.push_back(e);
+    const std::int64_t tick = d.Open().second;
+    d.loop.OnCommand({kk, std::nan(""), 0}, tick + 100'000);  // rejected
+    d.Close();
   }
   EXPECT_EQ(ThreadHeapAllocations(), before);
   EXPECT_EQ(d.Count(Kind::kTransition, safety::Alarm::kCount, Cause::kRideThrough), 20);
