@@ -31,8 +31,9 @@ constexpr double kSymmetryRelTol = 1e-12;
 // An eigenvalue this small against the largest is zero to working precision: the matrix is
 // singular (a floor not tied to the ground, or a massless DOF).
 constexpr double kDefinitenessRelTol = 64 * std::numeric_limits<double>::epsilon();
-// A mode whose top-floor entry is this small against its largest entry does not move the top
-// floor: it cannot be normalised to φ(n) = 1, nor be controlled from the top floor.
+// A mode whose top-floor entry is this small against its largest entry hardly moves the top
+// floor (a high mode of a graded tower, localised low in the building): the paper's φ(n) = 1
+// normalisation is not defined for it, and it keeps its mass-normalised shape.
 constexpr double kTopFloorRelTol = 1e-10;
 
 void CheckPositiveList(const std::vector<double>& values, const char* field) {
@@ -113,21 +114,23 @@ ModalProperties ModalAnalysis(const Eigen::MatrixXd& mass_kg,
   modes.omega_rad_s = solver.eigenvalues().cwiseMax(0.0).cwiseSqrt();
   modes.frequency_hz = modes.omega_rad_s / (2.0 * std::numbers::pi);
   modes.damping_ratio = Eigen::VectorXd::Zero(n);
-  modes.shapes = solver.eigenvectors();
+  modes.shapes = solver.eigenvectors();  // mass-normalised: φᵀ M φ = 1
   modes.modal_mass_kg.resize(n);
+  modes.top_normalised.resize(n);
+  Eigen::VectorXd gain(n);
   for (Eigen::Index j = 0; j < n; ++j) {
     auto phi = modes.shapes.col(j);
     const double top = phi(n - 1);
-    if (std::abs(top) <= kTopFloorRelTol * phi.cwiseAbs().maxCoeff()) {
-      throw InputError("building: mode " + std::to_string(j + 1) +
-                       " does not move the top floor, so it cannot be normalised to "
-                       "phi(n) = 1 nor controlled from the top floor; check " +
-                       std::string(kMassMatrixField) + " and " + kStiffnessMatrixField);
-    }
-    phi /= top;
+    // The paper's normalisation (Eq. 2) where it is defined; every quantity below is
+    // independent of the scaling.
+    const bool defined = std::abs(top) > kTopFloorRelTol * phi.cwiseAbs().maxCoeff();
+    modes.top_normalised(j) = defined;
+    if (defined) phi /= top;
     modes.modal_mass_kg(j) = phi.dot(mass_kg * phi);
+    // Mode j's share of the top-floor input gain, φ_j(n)² / m̄_j (1 / m̄_j when φ_j(n) = 1).
+    gain(j) = phi(n - 1) * phi(n - 1) / modes.modal_mass_kg(j);
   }
-  modes.b_r = modes.modal_mass_kg.cwiseInverse().sum();
+  modes.b_r = gain.sum();
   return modes;
 }
 

@@ -255,17 +255,79 @@ TEST(BuildingErrors, NameTheMatrices) {
             "building.mass_matrix is empty: expected an n x n matrix");
 }
 
-TEST(BuildingErrors, RejectModeThatDoesNotMoveTheTopFloor) {
-  // Two uncoupled DOFs: the first mode is the bottom DOF alone.
+TEST(Building, AModeThatDoesNotMoveTheTopFloorIsAcceptedMassNormalised) {
+  // Two uncoupled DOFs: the first mode is the bottom DOF alone. A mode the damper cannot
+  // reach is physics, not an error: it keeps its mass-normalised shape and adds nothing to
+  // the top-floor gain.
   Eigen::MatrixXd k(2, 2);
   k << 1, 0,  //
       0, 4;
-  EXPECT_EQ(MessageOf([&] {
-              Building::FromMatrices(Eigen::MatrixXd::Identity(2, 2), k, ModalRatios({0.1, 0.1}));
-            }),
-            "building: mode 1 does not move the top floor, so it cannot be normalised to "
-            "phi(n) = 1 nor controlled from the top floor; check building.mass_matrix and "
-            "building.stiffness_matrix");
+  Eigen::MatrixXd m(2, 2);
+  m << 2, 0,  //
+      0, 3;
+  const Building b = Building::FromMatrices(m, k, ModalRatios({0.1, 0.1}));
+  EXPECT_FALSE(b.modes().top_normalised(0));
+  EXPECT_TRUE(b.modes().top_normalised(1));
+  EXPECT_NEAR(b.modes().modal_mass_kg(0), 1.0, 1e-12);
+  EXPECT_NEAR(b.modes().b_r, 1.0 / 3.0, kGainRelTol / 3.0);
+}
+
+}  // namespace
+}  // namespace amdtdc::model
+
+namespace amdtdc::model {
+namespace {
+
+/// A shear tower of n storeys, 20 t floors, story stiffness falling linearly from 40 MN/m at
+/// the ground to 20 MN/m at the top: a common grading.
+Building GradedTower(int n) {
+  std::vector<double> m(static_cast<std::size_t>(n), 20e3), k(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    k[static_cast<std::size_t>(i)] = 40e6 - 20e6 * i / std::max(1, n - 1);
+  }
+  DampingSpec d;
+  d.modal_ratios.assign(static_cast<std::size_t>(n), 0.01);
+  return Building::Shear(m, k, d);
+}
+
+TEST(TallBuildings, GradedShearTowersAreAcceptedWithTheTopGainExact) {
+  for (const int n : {20, 40, 80, 150}) {
+    const Building b = GradedTower(n);
+    // (M⁻¹)_nn = 1 / m_n for a diagonal mass matrix.
+    EXPECT_NEAR(b.modes().b_r, 1.0 / 20e3, 1e-12 / 20e3) << n << " storeys";
+    // The damping matrix still gives every mode its ratio, whatever its normalisation.
+    const Eigen::MatrixXd& phi = b.modes().shapes;
+    const Eigen::MatrixXd modal_c = phi.transpose() * b.damping() * phi;
+    for (int j = 0; j < n; ++j) {
+      const double w = b.modes().omega_rad_s(j);
+      const double expected = 2.0 * 0.01 * w * b.modes().modal_mass_kg(j);
+      EXPECT_NEAR(modal_c(j, j), expected, 1e-8 * expected) << n << " storeys, mode " << j + 1;
+    }
+  }
+}
+
+TEST(TallBuildings, TheHighModesOfAGradedTowerHardlyMoveTheTop) {
+  // Why the towers were refused before: their highest modes localise low in the building.
+  const Building b = GradedTower(80);
+  EXPECT_TRUE(b.modes().top_normalised(0));
+  EXPECT_FALSE(b.modes().top_normalised.all());
+}
+
+TEST(TallBuildings, AUniformChainMatchesTheClosedFormFrequencies) {
+  // n equal masses m and springs k, fixed at the ground, free at the top:
+  // ω_j = 2 √(k/m) sin((2j − 1) π / (2 (2n + 1))).
+  const double m = 20e3, k = 30e6;
+  for (const int n : {5, 20, 40, 76, 150}) {
+    DampingSpec d;
+    d.modal_ratios.assign(static_cast<std::size_t>(n), 0.01);
+    const Building b = Building::Shear(std::vector<double>(static_cast<std::size_t>(n), m),
+                                       std::vector<double>(static_cast<std::size_t>(n), k), d);
+    for (int j = 1; j <= 5; ++j) {
+      const double w = 2.0 * std::sqrt(k / m) *
+                       std::sin((2.0 * j - 1.0) * std::numbers::pi / (2.0 * (2.0 * n + 1.0)));
+      EXPECT_NEAR(b.modes().omega_rad_s(j - 1), w, 1e-9 * w) << n << " storeys, mode " << j;
+    }
+  }
 }
 
 }  // namespace

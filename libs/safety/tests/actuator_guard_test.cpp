@@ -462,7 +462,9 @@ TEST(ActuatorGuard, ReleaseIsContinuousInForceAndRate) {
     const double rate = f - prev;
     max_step = std::max(max_step, std::abs(rate));
     max_accel = std::max(max_accel, std::abs(rate - prev_rate));
-    if (i == 1) EXPECT_LT(std::abs(rate), 1e-4 * kF);
+    if (i == 1) {
+      EXPECT_LT(std::abs(rate), 1e-4 * kF);
+    }
     prev = f;
     prev_rate = rate;
   }

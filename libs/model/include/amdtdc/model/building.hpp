@@ -18,15 +18,20 @@ struct DampingSpec {
 };
 
 /// Modal properties of the undamped building, modes sorted by increasing frequency.
-/// Mode shapes are normalised so that the top-floor entry φ_j(n) = 1 (paper Eq. 2).
+/// Mode shapes are normalised so that the top-floor entry φ_j(n) = 1 (paper Eq. 2) where that
+/// is defined; a mode that hardly moves the top floor (|φ_j(n)| ≤ 1e-10 max|φ_j|, a high mode
+/// localised low in a graded tower) keeps its mass-normalised shape (φ_jᵀ M φ_j = 1). Nothing
+/// computed from them depends on the scaling.
 struct ModalProperties {
   Eigen::VectorXd omega_rad_s;     ///< natural circular frequencies ω_j
   Eigen::VectorXd frequency_hz;    ///< ω_j / 2π
   Eigen::VectorXd damping_ratio;   ///< ξ_j
-  Eigen::MatrixXd shapes;          ///< Φ, column j is φ_j with φ_j(n) = 1
+  Eigen::MatrixXd shapes;          ///< Φ, column j is φ_j (see top_normalised)
   Eigen::VectorXd modal_mass_kg;   ///< m̄_j = φ_jᵀ M φ_j
-  /// b_r = Σ_j 1/m̄_j (Eq. 10), the true input gain of the top-floor acceleration (1/kg).
-  /// Equals (M⁻¹)_nn exactly.
+  /// Whether φ_j(n) = 1 (the paper's normalisation, defined), else φ_jᵀ M φ_j = 1.
+  Eigen::Array<bool, Eigen::Dynamic, 1> top_normalised;
+  /// b_r = Σ_j φ_j(n)² / m̄_j (Eq. 10, Σ_j 1/m̄_j when every φ_j(n) = 1), the true input gain
+  /// of the top-floor acceleration (1/kg). Equals (M⁻¹)_nn.
   double b_r = 0.0;
 };
 
@@ -64,7 +69,8 @@ class Building {
 /// Tridiagonal stiffness matrix of a shear building from story stiffnesses, bottom first.
 Eigen::MatrixXd ShearStiffnessMatrix(const std::vector<double>& story_stiffness_n_per_m);
 
-/// Undamped modal analysis of K φ = ω² M φ with φ_j(n) = 1; damping_ratio left zero.
+/// Undamped modal analysis of K φ = ω² M φ (φ_j(n) = 1 where defined); damping_ratio left
+/// zero. Any symmetric positive definite pair is accepted.
 ModalProperties ModalAnalysis(const Eigen::MatrixXd& mass_kg,
                               const Eigen::MatrixXd& stiffness_n_per_m);
 
