@@ -13,7 +13,6 @@ namespace amdtdc::plant {
 namespace {
 
 using transport::ServiceState;
-constexpr int kSubsteps = 1000;            // a command switches the force at 1 µs resolution
 constexpr std::uint64_t kWindRingSeconds = 30;
 constexpr std::uint64_t kMaxWindBlock = 1000;
 constexpr std::int64_t kLockstepTimeoutNs = 10'000'000'000;
@@ -71,7 +70,6 @@ loop::PlantLoopConfig PlantService::LoopConfig(bool realtime) const {
   c.saturation_alarm_s = safety_.saturation_alarm_s;
   c.divergence_factor = safety_.divergence_factor;
   c.realtime = realtime;
-  c.substeps = kSubsteps;
   return c;
 }
 

@@ -37,7 +37,10 @@ PlantLoop::PlantLoop(const sim::SimSetup& setup, const PlantLoopConfig& config,
       t0_ns_(t0_ns),
       guard_clock_(t0_ns),
       reported_mode_(guard_.mode()) {
-  if (config.realtime) parts_ = plant_.MakePartialSteps(setup.building, config.substeps);
+  if (config.realtime) {
+    parts_ = plant_.MakePartialSteps(setup.building, config.resolution_levels);
+    units_ = parts_.units();
+  }
 }
 
 void PlantLoop::Raise(const PlantEvent& e) {
@@ -144,10 +147,10 @@ PlantLoop::CommandResult PlantLoop::OnCommand(const safety::GuardCommand& c,
   if (r.arrival.arrival != A::kOnTime && r.arrival.arrival != A::kLate) return r;
   if (config_.realtime && in_period_) {
     // Integrate to the arrival with the force that acted until then; the new one acts after.
-    const auto idx = static_cast<int>(std::clamp<std::int64_t>(
-        (t_rx - tick_ns_) * config_.substeps / period_ns_, pos_, config_.substeps));
+    const auto idx = static_cast<int>(
+        std::clamp<std::int64_t>((t_rx - tick_ns_) * units_ / period_ns_, pos_, units_));
     if (idx > pos_) {
-      plant_.AdvancePartial(state_, parts_[static_cast<std::size_t>(idx - pos_)], force_n_, wind_);
+      plant_.AdvancePartial(state_, parts_, idx - pos_, force_n_, wind_);
       pos_ = idx;
     }
   }
@@ -221,8 +224,7 @@ PeriodReport PlantLoop::End(std::int64_t now_ns, Eigen::VectorXd* floor_accel) {
   const std::int64_t now = GuardTime(now_ns);
   Watch(now, report_.on_time);
   if (config_.realtime) {
-    plant_.AdvancePartial(state_, parts_[static_cast<std::size_t>(config_.substeps - pos_)],
-                          force_n_, wind_);
+    plant_.AdvancePartial(state_, parts_, units_ - pos_, force_n_, wind_);
     plant_.CompleteSample(state_, force_n_, wind_, floor_accel);
   } else {
     // Lockstep: one exact step per period, as `amdtdc simulate` takes it.

@@ -73,31 +73,33 @@ void Plant::CompleteSample(PlantState& s, double force_n, const double* wind_row
   }
 }
 
-std::vector<Plant::PartialStep> Plant::MakePartialSteps(const model::Building& building,
-                                                        int resolution) const {
-  if (resolution < 1) throw std::invalid_argument("Plant: resolution must be >= 1");
-  std::vector<PartialStep> steps;
-  steps.reserve(static_cast<std::size_t>(resolution) + 1);
-  steps.push_back(PartialStep{Eigen::MatrixXd::Identity(2 * n_, 2 * n_),
-                              Eigen::VectorXd::Zero(2 * n_),
-                              Eigen::MatrixXd::Zero(2 * n_, b_wind_.cols())});
-  for (int i = 1; i <= resolution; ++i) {
+Plant::PartialSteps Plant::MakePartialSteps(const model::Building& building, int levels) const {
+  if (levels < 0 || levels > 20) throw std::invalid_argument("Plant: levels must be in 0..20");
+  PartialSteps steps;
+  steps.levels = levels;
+  steps.pow2.reserve(static_cast<std::size_t>(levels) + 1);
+  for (int b = 0; b <= levels; ++b) {
     const model::DiscreteModel part =
-        model::DiscretizeZoh(building, model_.dt_s * i / resolution);
+        model::DiscretizeZoh(building, model_.dt_s * static_cast<double>(1 << b) / (1 << levels));
     const Eigen::MatrixXd bw = part.bd.rightCols(n_);
-    steps.push_back(PartialStep{part.ad, part.bd.col(0),
-                                wind_columns_ == 1 ? Eigen::MatrixXd(bw.rowwise().sum()) : bw});
+    steps.pow2.push_back(PartialStep{part.ad, part.bd.col(0),
+                                     wind_columns_ == 1 ? Eigen::MatrixXd(bw.rowwise().sum()) : bw});
   }
   return steps;
 }
 
-void Plant::AdvancePartial(PlantState& s, const PartialStep& step, double force_n,
+void Plant::AdvancePartial(PlantState& s, const PartialSteps& steps, int units, double force_n,
                            const double* wind_row) const {
   const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
-  s.scratch.noalias() = step.ad * s.z;
-  s.scratch.noalias() += step.b_force * force_n;
-  s.scratch.noalias() += step.b_wind * w;
-  s.z.swap(s.scratch);
+  for (int b = steps.levels; b >= 0 && units > 0; --b) {
+    if ((units & (1 << b)) == 0) continue;
+    const PartialStep& step = steps.pow2[static_cast<std::size_t>(b)];
+    s.scratch.noalias() = step.ad * s.z;
+    s.scratch.noalias() += step.b_force * force_n;
+    s.scratch.noalias() += step.b_wind * w;
+    s.z.swap(s.scratch);
+    units -= 1 << b;
+  }
 }
 
 }  // namespace amdtdc::sim

@@ -71,17 +71,18 @@ namespace amdtdc::sim {
 namespace {
 
 TEST(Plant, PartialStepsComposeToTheFullStep) {
-  // Splitting a period at 0.3 dt with the same force and wind equals one full step.
+  // Splitting a period at 307/1024 dt with the same force and wind equals one full step.
   const model::Building b = TwoStory();
   const model::DiscreteModel dm = model::DiscretizeZoh(b, 0.001);
   const Plant plant(dm, ActuatorParams{}, 1);
   const auto parts = plant.MakePartialSteps(b, 10);
+  EXPECT_EQ(parts.pow2.size(), 11u);  // 11 exponentials, not one per unit
   PlantState full = plant.InitialState(), split = plant.InitialState();
   const double wind = 500.0;
   for (int k = 0; k < 50; ++k) {
     plant.Step(full, 1000.0, &wind);
-    plant.AdvancePartial(split, parts[3], 1000.0, &wind);
-    plant.AdvancePartial(split, parts[7], 1000.0, &wind);
+    plant.AdvancePartial(split, parts, 307, 1000.0, &wind);
+    plant.AdvancePartial(split, parts, 1024 - 307, 1000.0, &wind);
     plant.CompleteSample(split, 1000.0, &wind);
   }
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(split.z[i], full.z[i], 1e-12 * full.z.norm());
@@ -93,17 +94,37 @@ TEST(Plant, ForceSwitchMidPeriodLiesBetweenOldAndNewForce) {
   const model::Building b = TwoStory();
   const model::DiscreteModel dm = model::DiscretizeZoh(b, 0.001);
   const Plant plant(dm, ActuatorParams{}, 1);
-  const auto parts = plant.MakePartialSteps(b, 4);
+  const auto parts = plant.MakePartialSteps(b, 2);
   const double wind = 0.0;
   PlantState early = plant.InitialState(), late = plant.InitialState(),
              mid = plant.InitialState();
   plant.Step(early, 1000.0, &wind);
   plant.Step(late, 0.0, &wind);
-  plant.AdvancePartial(mid, parts[2], 0.0, &wind);
-  plant.AdvancePartial(mid, parts[2], 1000.0, &wind);
+  plant.AdvancePartial(mid, parts, 2, 0.0, &wind);
+  plant.AdvancePartial(mid, parts, 2, 1000.0, &wind);
   plant.CompleteSample(mid, 1000.0, &wind);
   EXPECT_GT(mid.z[3], late.z[3]);
   EXPECT_LT(mid.z[3], early.z[3]);
+}
+
+TEST(Plant, APartOfAnyLengthEqualsItsOwnExponential) {
+  // 1 unit, 2^b units, and awkward sums of them against the exponential of the part itself.
+  const model::Building b = TwoStory();
+  const model::DiscreteModel dm = model::DiscretizeZoh(b, 0.001);
+  const Plant plant(dm, ActuatorParams{}, 1);
+  const auto parts = plant.MakePartialSteps(b, 10);
+  const double wind = 300.0;
+  for (const int units : {1, 2, 511, 512, 700, 1023, 1024}) {
+    PlantState a = plant.InitialState();
+    a.z << 0.01, 0.02, -0.1, 0.3;
+    PlantState ref = a;
+    plant.AdvancePartial(a, parts, units, 800.0, &wind);
+    const model::DiscreteModel own = model::DiscretizeZoh(b, 0.001 * units / 1024.0);
+    Eigen::VectorXd u(3);
+    u << 800.0, wind, wind;
+    const Eigen::VectorXd z = own.ad * ref.z + own.bd * u;
+    EXPECT_LE((a.z - z).norm(), 1e-12 * z.norm()) << units << " units";
+  }
 }
 
 }  // namespace

@@ -41,11 +41,11 @@ struct PlantLoopConfig {
   safety::GuardParams guard;        ///< the actuator guard (validated)
   double saturation_alarm_s = 1.0;  ///< force at its limit this long → force_saturated
   double divergence_factor = 1.5;   ///< beyond this × the twin's envelope for 0.1 s → divergence
-  /// Realtime pacing: a command takes effect when it arrives, at period / substeps resolution,
-  /// and the schedule slips after a stall of the host. Lockstep (false): whole periods on
-  /// sample time, exactly as `amdtdc simulate`.
+  /// Realtime pacing: a command takes effect when it arrives, at period / 2^resolution_levels
+  /// resolution (10: 0.98 µs at 1 ms), and the schedule slips after a stall of the host.
+  /// Lockstep (false): whole periods on sample time, exactly as `amdtdc simulate`.
   bool realtime = true;
-  int substeps = 1000;
+  int resolution_levels = 10;
 };
 
 /// What one period was, for the record.
@@ -138,7 +138,8 @@ class PlantLoop {
   sim::Plant plant_;
   sim::PlantState state_;
   sim::PlantState twin_;
-  std::vector<sim::Plant::PartialStep> parts_;  ///< realtime only
+  sim::Plant::PartialSteps parts_;  ///< realtime only
+  int units_ = 1;                   ///< units of a period (2^resolution_levels)
   safety::ActuatorGuard guard_;
   sim::CommandLedger ledger_;
   std::int64_t period_ns_;
@@ -152,7 +153,7 @@ class PlantLoop {
   const double* wind_ = nullptr;
   sim::PlantOutput output_;
   double force_n_ = 0.0;
-  int pos_ = 0;  ///< substeps integrated so far
+  int pos_ = 0;  ///< units of the period integrated so far
   PeriodReport report_;
 
   safety::Mode reported_mode_;

@@ -60,19 +60,28 @@ class Plant {
   void Step(PlantState& s, double command_n, const double* wind_row,
             Eigen::VectorXd* floor_accel = nullptr) const;
 
-  /// Realtime pacing, where a command takes effect when it arrives: the transition over a
-  /// fraction i/R of the period, i = 0..R (exact ZOH at i·dt/R).
+  /// Realtime pacing, where a command takes effect when it arrives: exact ZOH over any whole
+  /// number of units of dt / 2^levels, composed from levels + 1 steps of 2^b units (b = 0 ..
+  /// levels): holding the inputs, the ZOH transitions compose exactly (e^{A(t₁+t₂)} =
+  /// e^{At₁}e^{At₂}). So memory and start-up are levels + 1 matrix exponentials whatever the
+  /// resolution, and a part of u units costs at most popcount(u) ≤ levels + 1 updates.
   struct PartialStep {
     Eigen::MatrixXd ad;
     Eigen::VectorXd b_force;
     Eigen::MatrixXd b_wind;
   };
-  /// Builds the R + 1 partial steps of this plant's building at resolution R (e.g. 1000:
-  /// 1 µs at 1 ms). `building` must be the one `model` was discretised from.
-  std::vector<PartialStep> MakePartialSteps(const model::Building& building, int resolution) const;
+  struct PartialSteps {
+    int levels = 0;                    ///< a unit is dt / 2^levels
+    std::vector<PartialStep> pow2;     ///< pow2[b]: the ZOH step over 2^b units
+    int units() const { return 1 << levels; }  ///< units in a period
+  };
+  /// Builds the partial steps of this plant's building (levels in 0..20, e.g. 10: units of
+  /// 0.98 µs at 1 ms). `building` must be the one `model` was discretised from.
+  PartialSteps MakePartialSteps(const model::Building& building, int levels) const;
 
-  /// Integrates part of a period with `force_n` (already limited) and the wind row held.
-  void AdvancePartial(PlantState& s, const PartialStep& step, double force_n,
+  /// Integrates `units` units of the period (0 ≤ units ≤ steps.units()) with `force_n`
+  /// (already limited) and the wind row held.
+  void AdvancePartial(PlantState& s, const PartialSteps& steps, int units, double force_n,
                       const double* wind_row) const;
   /// Ends the period after AdvancePartial calls that covered it: takes the acceleration sample
   /// with `force_n` acting, records it as the applied force, and advances k.
