@@ -78,7 +78,9 @@ Outcome Evaluate(const fault::FaultSpec& spec, double injected_at_s, double dt_s
   // Detection and recovery from the events: only the events that detect this kind of fault
   // count; the others (a stall of the host, the fault's consequences) are listed.
   const std::vector<std::string> detecting = DetectingCodes(spec);
-  int worst = 0;
+  // Already in a mode at least as severe (a stall of the host): the fault kept it there.
+  int worst = Severity(mode_at) >= 2 ? Severity(mode_at) : 0;
+  if (worst >= 2) o.mode_reached = mode_at;
   std::int64_t detected_ns = 0;
   for (const Event& e : events) {
     if (e.source == "launcher" || e.t_s < t0 || e.t_s > t_end) continue;
@@ -106,16 +108,19 @@ Outcome Evaluate(const fault::FaultSpec& spec, double injected_at_s, double dt_s
       o.recovered_at_s = e.t_s;
     }
     if (supervisor_transition && e.code != "loop_finished") {
-      // The mode the fault led to: the supervisor's first transition after it (later ones may
-      // be the host's own stalls).
+      // The mode the fault led to: the most severe of its course, from the injection until
+      // control is back (the tiers go DEGRADED before SAFE; later transitions may be the
+      // host's own stalls).
       const std::string to = ModeOf(e.to_mode);
-      if (o.mode_reached.empty()) {
-        // Already in a mode at least as severe: the fault kept it there.
-        o.mode_reached = Severity(mode_at) >= 2 && Severity(to) < Severity(mode_at) ? mode_at : to;
-        worst = Severity(o.mode_reached);
-      }
       if (to == "SAFE" && o.supervisor_safe_at_s < 0) o.supervisor_safe_at_s = e.t_s;
-      if (to == "ACTIVE" && worst >= 2 && o.recovered_at_s < 0) o.recovered_at_s = e.t_s;
+      if (o.recovered_at_s < 0) {
+        if (to == "ACTIVE" && worst >= 2) {
+          o.recovered_at_s = e.t_s;
+        } else if (Severity(to) > worst) {
+          worst = Severity(to);
+          o.mode_reached = to;
+        }
+      }
     }
   }
   if (o.mode_reached.empty()) o.mode_reached = mode_at == "STANDBY" ? "ACTIVE" : mode_at;

@@ -63,7 +63,7 @@ TEST(FaultOutcome, AKilledControllerIsDetectedByTheGapAndSafeAfterTheHold) {
   EXPECT_EQ(o.detected_by, "plant:command_gap");
   EXPECT_DOUBLE_EQ(o.detected_at_s, 15.005);
   EXPECT_EQ(o.mode_at_injection, "ACTIVE");
-  EXPECT_EQ(o.mode_reached, "DEGRADED");
+  EXPECT_EQ(o.mode_reached, "SAFE");  // DEGRADED at the gap, SAFE once the controller is lost
   EXPECT_NEAR(o.actuator_safe_at_s, 15.050, 1e-9);
   EXPECT_NEAR(o.last_valid_command_s, 15.0, 1e-9);
   EXPECT_DOUBLE_EQ(o.supervisor_safe_at_s, 15.5);
@@ -130,6 +130,26 @@ TEST(FaultOutcome, TheResponseIsComparedWithTheTwinOnlyUntilControlResumes) {
   EXPECT_DOUBLE_EQ(o.recovered_at_s, 15.8);
   EXPECT_DOUBLE_EQ(o.peak_accel_after_mps2, 0.3);
   EXPECT_DOUBLE_EQ(o.uncontrolled_envelope_mps2, 0.6);
+}
+
+TEST(FaultOutcome, TheModeReachedIsTheMostSevereOfTheFaultsCourse) {
+  // The tiers: a dropout is a gap (DEGRADED) before it is a lost stream (SAFE). A later stall
+  // of the host, after control is back, is not the fault's.
+  const fault::FaultSpec spec = fault::ParseFaultSpec("sensor:dropout@15+1");
+  const std::vector<Event> events = {
+      Ev("supervisor", 0.1, K::kTransition, "operator_arm", Mode::kActive),
+      Ev("controller", 15.005, K::kAlarm, "measurement_gap"),
+      Ev("supervisor", 15.006, K::kTransition, "measurement_gap", Mode::kDegraded),
+      Ev("supervisor", 15.051, K::kTransition, "measurement_lost", Mode::kSafe),
+      Ev("supervisor", 16.2, K::kTransition, "recovered", Mode::kActive),
+      Ev("supervisor", 17.0, K::kTransition, "command_gap", Mode::kDegraded),
+  };
+  const Outcome o = Evaluate(spec, 15.0, kDt, events, {}, {});
+  EXPECT_EQ(o.mode_reached, "SAFE");
+  EXPECT_DOUBLE_EQ(o.recovered_at_s, 16.2);
+  const Outcome nan = Evaluate(fault::ParseFaultSpec("sensor:nan@15"), 15.0, kDt,
+                               {events[0], events[2], events[4], events[5]}, {}, {});
+  EXPECT_EQ(nan.mode_reached, "DEGRADED");
 }
 
 TEST(FaultOutcome, ASystemAlreadySafeStaysSafeAsTheModeReached) {

@@ -49,7 +49,7 @@ struct Outcome {
   double recovered_at_s = -1;     ///< supervisor back to ACTIVE (or the standby took over)
   double max_force_step_n = 0;    ///< largest |Δforce| between periods, injection to 0.2 s after recovery
   std::string mode_at_injection;  ///< the supervisor's mode when the fault came
-  std::string mode_reached;       ///< the supervisor's first new mode after the injection
+  std::string mode_reached;       ///< the supervisor's most severe mode from the injection until recovery
   double actuator_safe_at_s = -1; ///< first period the actuator was SAFE after it
   double last_valid_command_s = -1;  ///< last period with a valid command before that
   double supervisor_safe_at_s = -1;
@@ -70,9 +70,10 @@ std::vector<std::string> DetectingCodes(const fault::FaultSpec& f);
 /// (in arrival order) and the plant's record. dt_s: the control period.
 ///  - Detection: the first detecting event after the injection by the host's clock (a
 ///    stopped process reports late), up to the plant's loop_finished.
-///  - mode_reached: the supervisor's first transition after the injection, or the mode it was
-///    already in if that was at least as severe; recovery: back to ACTIVE after a DEGRADED or
-///    SAFE, a restarted supervisor's supervisor_recovered, or a standby's takeover.
+///  - mode_reached: the supervisor's most severe mode from the injection until recovery (the
+///    tiers go DEGRADED, then SAFE), or the mode it was already in if that was at least as
+///    severe; recovery: back to ACTIVE after a DEGRADED or SAFE, a restarted supervisor's
+///    supervisor_recovered, or a standby's takeover.
 ///  - The response is compared with the twin's while the fault acts: until recovery (or the
 ///    end); the force steps until 0.2 s after recovery.
 Outcome Evaluate(const fault::FaultSpec& spec, double injected_at_s, double dt_s,
