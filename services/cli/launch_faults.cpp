@@ -130,6 +130,16 @@ void FaultRun::Finish(ProcessGroup& group) {
   }
 }
 
+// The evaluation's event kinds are the wire's, value for value.
+static_assert(static_cast<int>(faults::Event::Kind::kAlarm) ==
+                  static_cast<int>(transport::EventKind::kAlarm) &&
+              static_cast<int>(faults::Event::Kind::kTransition) ==
+                  static_cast<int>(transport::EventKind::kTransition) &&
+              static_cast<int>(faults::Event::Kind::kFault) ==
+                  static_cast<int>(transport::EventKind::kFault) &&
+              static_cast<int>(faults::Event::Kind::kInfo) ==
+                  static_cast<int>(transport::EventKind::kInfo));
+
 void FaultRun::Evaluate(const NumericTable& rec, const std::vector<double>& uncontrolled_accel,
                         const std::vector<double>& uncontrolled_disp, int every) {
   std::vector<faults::Event> events;

@@ -88,7 +88,6 @@ class Supervisor {
       if (t.received_ns >= 0) t.received_ns = std::min(now, t.received_ns + gap);
     }
     if (have_output_) last_output_ns_ = std::min(now, last_output_ns_ + gap);
-    ++own_stalls_;
     spdlog::warn("this supervisor was stalled for {:.1f} ms: the others' silence meanwhile is "
                  "not held against them",
                  static_cast<double>(gap) * 1e-6);
@@ -333,7 +332,6 @@ class Supervisor {
   std::int64_t last_output_ns_ = 0;
   Mode actuator_ = Mode::kStandby;
   double since_s_ = 0.0;
-  std::uint64_t own_stalls_ = 0;
   bool finished_ = false;
   std::uint64_t directive_seq_ = 0;
   transport::StatusMsg status_;
