@@ -6,6 +6,9 @@
 #                          60 s and lockstep 20 s on the paper preset (LOOP_SECONDS overrides 60)
 #   deploy/bench.sh mainjob  the main job (deploy/run.sh's launch) 5 times (MAINJOB_RUNS) beside
 #                          the offline simulation of the same scenario and duration
+#   deploy/bench.sh tall   step time and plant memory against n (dense, modal, 10 modes), the
+#                          tower-76 preset's reduced model against the full one, and both the
+#                          tower and the paper preset in realtime (TALL_SECONDS, default 60)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
@@ -127,6 +130,54 @@ PY
   rm -rf "$out"
 }
 
+# Tall buildings: the step/memory table, the reduction's accuracy on the tower preset, and the
+# realtime pace of the tower (10 modes) beside the paper preset in the same run.
+tall() {
+  local seconds="${TALL_SECONDS:-60}" out
+  out=$(mktemp -d)
+  build/bin/amdtdc-bench-tall
+  build/bin/amdtdc simulate --config deploy/scenarios/tower-76.yaml --out "$out/r10" \
+    --no-figures >/dev/null 2>&1
+  build/bin/amdtdc simulate --config deploy/scenarios/tower-76.yaml --set building.modes=76 \
+    --out "$out/full" --no-figures >/dev/null 2>&1
+  for p in tower-76 paper-5dof; do
+    build/bin/amdtdc launch --config "deploy/scenarios/$p.yaml" --mode realtime \
+      --duration "$seconds" --no-figures --domain 95 --out "$out/rt-$p" >/dev/null 2>&1 || true
+  done
+  python3 - "$out" "$seconds" <<'PY'
+import json, sys
+out, seconds = sys.argv[1], sys.argv[2]
+r10 = json.load(open(f"{out}/r10/summary.json")); full = json.load(open(f"{out}/full/summary.json"))
+print("\n| tower-76, 600 s offline: 10 modes + residual against all 76 | peak top accel | RMS top accel | within 1 % |")
+print("|---|---|---|---|")
+for run in ("uncontrolled", "controlled"):
+    p = r10[run]["peak_top_accel_mps2"] / full[run]["peak_top_accel_mps2"] - 1
+    r = r10[run]["rms_top_accel_mps2"] / full[run]["rms_top_accel_mps2"] - 1
+    print(f"| {run} | {100 * p:+.4f} % | {100 * r:+.4f} % | {'yes' if abs(p) <= 0.01 and abs(r) <= 0.01 else 'NO'} |")
+print(f"\n| realtime, {seconds} s | steps/s (plant clock) | plant overruns | plant peak RSS | start-up | met |")
+print("|---|---|---|---|---|---|")
+runs = {}
+for p in ("tower-76", "paper-5dof"):
+    try:
+        runs[p] = json.load(open(f"{out}/rt-{p}/summary.json"))
+    except (OSError, ValueError):
+        runs[p] = None
+base = runs["paper-5dof"]["loop"]["plant_overruns"] if runs["paper-5dof"] else None
+for p, s in runs.items():
+    if s is None:
+        print(f"| {p} | run failed | — | — | — | NO |"); continue
+    loop = s["loop"]; rss = next(x["peak_resident_mb"] for x in s["processes"] if x["name"] == "plant")
+    ok = abs(loop["steps_per_s"] - 1000) <= 10 and rss < 60 and s["startup_s"] < 5
+    if p == "tower-76":
+        ok = ok and base is not None and loop["plant_overruns"] <= base
+    print(f"| {p} | {loop['steps_per_s']:.1f} | {loop['plant_overruns']} | {rss:.1f} MB | {s['startup_s']:.2f} s | "
+          f"{'yes' if ok else 'NO'} |")
+print("\nTargets (tower-76, 10 modes): steps/s within 1 % of 1000, no more overruns than the paper preset in "
+      "the same run, plant under 60 MB, start-up (services started → all matched) under 5 s.")
+PY
+  rm -rf "$out"
+}
+
 {
   echo
   echo "## $(date -u '+%Y-%m-%d %H:%M UTC') — \`deploy/bench.sh $what\`"
@@ -137,6 +188,7 @@ PY
     core) core ;;
     loop) loop ;;
     mainjob) mainjob ;;
-    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop or mainjob" >&2; exit 2 ;;
+    tall) tall ;;
+    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop, mainjob or tall" >&2; exit 2 ;;
   esac
 } | tee -a bench/RESULTS.md

@@ -1,6 +1,6 @@
 # Tests across processes: the amdtdc executables run as a user runs them.
 amdtdc_add_test(NAME cli_test LABEL integration
-  SOURCES cli_test.cpp preset_test.cpp campaign_files_test.cpp
+  SOURCES cli_test.cpp preset_test.cpp campaign_files_test.cpp tower_cli_test.cpp
   LIBS amdtdc::sim amdtdc::common)
 add_dependencies(cli_test amdtdc)
 

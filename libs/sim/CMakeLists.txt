@@ -4,7 +4,8 @@ add_library(amdtdc_sim
   src/simulator.cpp
   src/sweep.cpp
   src/spectrum.cpp
-  src/command_ledger.cpp)
+  src/command_ledger.cpp
+  src/modes_study.cpp)
 add_library(amdtdc::sim ALIAS amdtdc_sim)
 target_include_directories(amdtdc_sim PUBLIC include)
 target_link_libraries(amdtdc_sim
@@ -13,5 +14,5 @@ target_link_libraries(amdtdc_sim
 
 amdtdc_add_test(NAME sim_test LABEL unit
   SOURCES tests/plant_test.cpp tests/simulator_test.cpp tests/spectrum_test.cpp
-    tests/command_ledger_test.cpp
+    tests/command_ledger_test.cpp tests/modes_study_test.cpp
   LIBS amdtdc::sim)

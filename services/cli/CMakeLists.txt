@@ -5,6 +5,8 @@ add_executable(amdtdc
   cmd_reproduce.cpp
   cmd_wind.cpp
   cmd_fit.cpp
+  cmd_tower.cpp
+  cmd_modes.cpp
   cmd_launch.cpp
   cmd_record.cpp
   cmd_ctl.cpp

@@ -226,7 +226,8 @@ class Orchestra {
       }
       ep_.heartbeats->Wait(std::chrono::milliseconds(50));
     }
-    std::printf("all services matched in %.2f s; starting the loop\n", Seconds(t0));
+    startup_s_ = Seconds(t0);
+    std::printf("all services matched in %.2f s; starting the loop\n", startup_s_);
     std::fflush(stdout);
     return 0;
   }
@@ -234,6 +235,7 @@ class Orchestra {
   /// START (and ARM), then progress until the plant has run every step; faults on time.
   /// 0, or the exit code of a user's signal.
   int Run(RunFacts& facts) {
+    facts.startup_s = startup_s_;
     start_.seq = 1;
     start_.t_ns = rt::MonotonicNs();
     start_.kind = transport::DirectiveKind::kStart;
@@ -307,6 +309,7 @@ class Orchestra {
   }
 
  private:
+  double startup_s_ = 0.0;  ///< services started → every one ready (set up and matched)
   [[noreturn]] void Fail(const std::string& why) {
     group_.StopAll(3000);
     throw std::runtime_error(why);

@@ -4,7 +4,9 @@
 #include <string>
 #include <vector>
 
+#include "amdtdc/common/format.hpp"
 #include "amdtdc/config/scenario.hpp"
+#include "amdtdc/model/tower.hpp"
 #include "amdtdc/sim/simulator.hpp"
 #include "launch_faults.hpp"
 
@@ -46,6 +48,20 @@ struct FitOptions {
   std::string config;
   std::string masses_kg;
   std::string freqs_hz;
+};
+
+struct ModesOptions {
+  ScenarioOptions scenario;
+  double accuracy = 0.01;  ///< relative, of peak and RMS top-floor acceleration
+  double band_hz = 10.0;   ///< frequency response compared up to this
+  std::string modes;       ///< "1,2,5"; empty: sim::DefaultModeCounts
+  std::string out;         ///< optional: modes.csv, modes.json
+};
+
+struct TowerOptions {
+  model::TowerSpec spec;   ///< --floors, --height-m, --mass-kg; defaults: the benchmark-like tower
+  std::string freqs_hz;    ///< "0.16,0.765,..."; empty: spec's
+  std::string out_prefix;  ///< writes PREFIX-mass.csv and PREFIX-stiffness.csv
 };
 
 /// What a launch run produced, for callers that run several (the fault campaign).
@@ -121,6 +137,10 @@ int Replay(const ReplayOptions& o);
 int ReproducePaper(const ReproduceOptions& o);
 int ExportWind(const WindOptions& o);
 int FitBuilding(const FitOptions& o);
+/// A 76-storey benchmark-like tower as mass and stiffness CSV files (cmd_tower.cpp).
+int GenerateTower(const TowerOptions& o);
+/// `amdtdc modes`: how many modes a scenario needs for a stated accuracy.
+int StudyModes(const ModesOptions& o);
 
 // Helpers shared by the commands (common.cpp).
 

@@ -93,6 +93,13 @@ int WriteLaunchResults(const LaunchOptions& o, const config::Scenario& scenario,
   const transport::HeartbeatMsg& plant = facts.last["plant"];
   result.controlled.rejected_commands = static_cast<std::int64_t>(plant.rejected);
   const LoopFigures lat = Percentiles(latencies);
+  // The pace the plant kept: samples over the span of its own clock (start-up, discovery and
+  // shutdown excluded).
+  const double loop_wall_s =
+      rec.rows() > 1 ? rec.at(rec.rows() - 1, col[PlantColumn::kWall]) - rec.at(0, col[PlantColumn::kWall])
+                     : 0.0;
+  const double steps_per_s =
+      loop_wall_s > 0 ? static_cast<double>(rec.rows() - 1) / loop_wall_s : 0.0;
 
   report::WriteTimeseriesCsv(dir / "timeseries.csv", setup, recording);
   report::WritePsdCsv(dir / "psd.csv", setup, recording);
@@ -102,6 +109,7 @@ int WriteLaunchResults(const LaunchOptions& o, const config::Scenario& scenario,
       [&](JsonWriter& j) {
         j.String("mode", o.mode);
         j.Integer("domain", o.domain);
+        j.Number("startup_s", facts.startup_s);
         j.Number("run_wall_time_s", facts.run_wall_s);
         j.BeginArray("processes");
         for (const auto& ch : group.children()) {
@@ -125,7 +133,7 @@ int WriteLaunchResults(const LaunchOptions& o, const config::Scenario& scenario,
         j.Integer("deadline_missed", static_cast<long long>(plant.deadline_missed));
         j.Integer("rejected_commands", static_cast<long long>(plant.rejected));
         j.Integer("plant_overruns", static_cast<long long>(plant.overruns));
-        j.Number("steps_per_s", static_cast<double>(rec.rows()) / facts.run_wall_s);
+        j.Number("steps_per_s", steps_per_s);
         j.EndObject();
         fault_run.WriteJson(j, rec, recording.uncontrolled.top_accel_full_mps2,
                             recording.uncontrolled.top_disp_m, recording.every,
@@ -143,8 +151,8 @@ int WriteLaunchResults(const LaunchOptions& o, const config::Scenario& scenario,
   std::printf("%-28s %14.4g\n", "peak force (N)", result.controlled.peak_force_n);
   std::printf("%-28s %14.4f  (%s)\n", "normalised peak accel", result.normalized_peak_accel(),
               stable ? "stable" : "DIVERGED");
-  std::printf("\nloop (%s, %zu samples in %.1f s = %.0f steps/s)\n", o.mode.c_str(), rec.rows(),
-              facts.run_wall_s, rec.rows() / facts.run_wall_s);
+  std::printf("\nloop (%s, %zu samples in %.1f s of the plant's clock = %.1f steps/s)\n",
+              o.mode.c_str(), rec.rows(), loop_wall_s, steps_per_s);
   std::printf("  latency output k → command k: p50 %.0f µs  p99 %.0f µs  p99.9 %.0f µs  max %.0f µs\n",
               lat.p50, lat.p99, lat.p999, lat.max);
   std::printf("  late commands %llu  lost %llu  deadline missed %llu  rejected %llu  plant "

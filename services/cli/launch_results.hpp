@@ -18,7 +18,8 @@ namespace amdtdc::cli {
 struct RunFacts {
   std::filesystem::path dir;  ///< the run's output folder (plant record in dir/plant)
   std::chrono::steady_clock::time_point t_start;
-  double run_wall_s = 0.0;                              ///< START to the plant's last step
+  double startup_s = 0.0;   ///< the services started → every one set up, matched and ready
+  double run_wall_s = 0.0;  ///< START to the plant's last step
   std::map<std::string, transport::HeartbeatMsg> last;  ///< every service's last heartbeat
   std::map<std::string, double> peak_rss_mb;
 };

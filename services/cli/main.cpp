@@ -140,6 +140,30 @@ int main(int argc, char** argv) {
   fit->add_option("--config", fo.config, "take the floor masses from this scenario");
   fit->add_option("--freqs-hz", fo.freqs_hz, "target natural frequencies, Hz")->required();
 
+  amdtdc::cli::TowerOptions to;
+  auto* tower =
+      app.add_subcommand("tower",
+                         "a 76-storey tower like the ASCE wind benchmark's: PREFIX-mass.csv, "
+                         "PREFIX-stiffness.csv (docs/model.md)");
+  tower->add_option("--floors", to.spec.floors, "floors (default 76)");
+  tower->add_option("--height-m", to.spec.height_m, "height, m (default 306)");
+  tower->add_option("--mass-kg", to.spec.total_mass_kg, "total mass, kg (default 1.53e8)");
+  tower->add_option("--freqs-hz", to.freqs_hz,
+                    "target frequencies, Hz, lowest first (default 0.16,0.765,1.992,3.79,6.395)");
+  tower->add_option("--out-prefix", to.out_prefix, "output path prefix, e.g. out/tower-76")
+      ->required();
+
+  amdtdc::cli::ModesOptions mo;
+  auto* modes = app.add_subcommand(
+      "modes", "how many modes a scenario needs: reduced models against the full building");
+  AddScenarioOptions(modes, mo.scenario);
+  modes->add_option("--accuracy", mo.accuracy,
+                    "relative accuracy of peak and RMS top-floor acceleration (default 0.01)");
+  modes->add_option("--band-hz", mo.band_hz,
+                    "compare the frequency response up to this, Hz (default 10)");
+  modes->add_option("--modes", mo.modes, "mode counts to try, e.g. 1,2,5,10 (default: a ladder)");
+  modes->add_option("--out", mo.out, "also write modes.csv and modes.json here");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -153,6 +177,8 @@ int main(int argc, char** argv) {
     if (*reproduce) return amdtdc::cli::ReproducePaper(rp);
     if (*wind) return amdtdc::cli::ExportWind(wo);
     if (*fit) return amdtdc::cli::FitBuilding(fo);
+    if (*tower) return amdtdc::cli::GenerateTower(to);
+    if (*modes) return amdtdc::cli::StudyModes(mo);
     if (*recording_csv) return amdtdc::cli::RecordingCsv(rco);
     if (*replay) return amdtdc::cli::Replay(rpo);
     if (*ctl) return amdtdc::cli::Ctl(co);

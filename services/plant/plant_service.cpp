@@ -45,8 +45,8 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
       command_deadline_(period_ns_),
       safety_(safety),
       events_(participant, "plant", setup.dt_s),
-      z_begin_(Eigen::VectorXd::Zero(2 * setup.building.dofs())),
-      floor_accel_(Eigen::VectorXd::Zero(setup.building.dofs())),
+      floors_{Eigen::VectorXd::Zero(setup.building.dofs()),
+              Eigen::VectorXd::Zero(setup.building.dofs())},
       latency_histogram_(kLatencyBins, 0) {
   const auto columns = static_cast<std::uint64_t>(setup.wind.columns());
   wind_capacity_ =
@@ -286,12 +286,13 @@ void PlantService::Record(const loop::PeriodReport& r, double latency_us, double
   row.actuator_mode = static_cast<int>(r.mode);
   row.command_valid = r.command_valid;
   row.command_source = r.command_source;
+  row.wall_s = static_cast<double>(rt::MonotonicNs() - loop_start_ns_) * 1e-9;
   if (cmd && cmd->k == r.k) {  // the hops of command k, from the times it carries
     row.sensor_us = static_cast<double>(cmd->t_sensor_ns - cmd->t_plant_ns) * 1e-3;
     row.controller_us = static_cast<double>(cmd->t_publish_ns - cmd->t_plant_ns) * 1e-3;
   }
   recorder_->Add(row);
-  if (floors_due) recorder_->AddFloors(r.k, t_s, z_begin_.data(), floor_accel_.data());
+  if (floors_due) recorder_->AddFloors(r.k, t_s, floors_.disp_m.data(), floors_.accel_mps2.data());
 }
 
 void PlantService::AddLatency(double latency_us) {
@@ -321,6 +322,7 @@ void PlantService::UpdateLatencyStats() {
 void PlantService::RunLockstep() {
   // Lockstep time is sample time: the guard's clock advances one period per step.
   loop_ = std::make_unique<loop::PlantLoop>(setup_, LoopConfig(false), initial_mode_, 0);
+  loop_start_ns_ = rt::MonotonicNs();
   transport::CommandMsg cmd;
   service::AllocationMeter meter(counters_);
   const auto every = static_cast<std::uint64_t>(setup_.output_every);
@@ -331,7 +333,6 @@ void PlantService::RunLockstep() {
     const double* wind = WindRow(k);
     loop_->NoteWindMissing(wind_missing_);
     const sim::PlantOutput out = loop_->Begin(now, wind);
-    z_begin_ = loop_->state().z;
     const std::int64_t t_pub = rt::MonotonicNs();
     loop_->Published(now);
     Publish(out, t_pub);
@@ -359,7 +360,7 @@ void PlantService::RunLockstep() {
     SyncCounters();
     // Floors of sample k+1 need the accelerations at the end of this period.
     const bool next_floors = (k + 1) % every == 0;
-    const loop::PeriodReport r = loop_->End(now, next_floors ? &floor_accel_ : nullptr);
+    const loop::PeriodReport r = loop_->End(now, next_floors ? &floors_ : nullptr);
     ForwardEvents();
     Record(r, latency_us, wind[setup_.wind.columns() - 1], k % every == 0, &cmd);
     if (meter.Tick()) {
@@ -375,6 +376,7 @@ void PlantService::RunRealtime() {
   // The watchdog starts with the clock (not while the wind was buffered).
   loop_ = std::make_unique<loop::PlantLoop>(setup_, LoopConfig(true), initial_mode_,
                                             rt::MonotonicNs() + 2'000'000);
+  loop_start_ns_ = loop_->TickOf(0);
   transport::CommandMsg cmd;
   transport::CommandMsg on_time;
   service::AllocationMeter meter(counters_);
@@ -386,7 +388,6 @@ void PlantService::RunRealtime() {
     const double* wind = WindRow(k);
     loop_->NoteWindMissing(wind_missing_);
     const sim::PlantOutput out = loop_->Begin(rt::MonotonicNs(), wind);
-    z_begin_ = loop_->state().z;
     const std::int64_t t_pub = rt::MonotonicNs();
     loop_->Published(t_pub);
     Publish(out, t_pub);
@@ -409,7 +410,7 @@ void PlantService::RunRealtime() {
     SyncCounters();
     const bool next_floors = (k + 1) % every == 0;
     const loop::PeriodReport r =
-        loop_->End(rt::MonotonicNs(), next_floors ? &floor_accel_ : nullptr);
+        loop_->End(rt::MonotonicNs(), next_floors ? &floors_ : nullptr);
     ForwardEvents();
     Record(r, r.latency_us, wind[setup_.wind.columns() - 1], k % every == 0,
            have_on_time ? &on_time : nullptr);

@@ -87,8 +87,8 @@ class PlantService {
   std::uint64_t wind_missing_ = 0;
   transport::WindBlockMsg block_;
 
-  Eigen::VectorXd z_begin_;      ///< the building's state at the start of the period
-  Eigen::VectorXd floor_accel_;  ///< every floor's acceleration at the end of the last period
+  std::int64_t loop_start_ns_ = 0;  ///< host clock when the loop began (plant.csv wall_s)
+  sim::FloorResponse floors_;  ///< every floor at the end of the last period that took them
   std::vector<std::uint32_t> latency_histogram_;  ///< 10 µs bins
   std::uint64_t latency_count_ = 0;
   double latency_max_us_ = 0.0;

@@ -102,6 +102,8 @@ void Recorder::Drain() {
       line += ',';
       line += std::to_string(v);
     }
+    line += ',';
+    Put(line, r.wall_s);
     line += '\n';
     std::fwrite(line.data(), 1, line.size(), plant_file_);
     samples_.tail.store(t + 1, std::memory_order_release);

@@ -27,19 +27,25 @@ const std::vector<KeyInfo>& KnownKeys() {
       {"building.damping_ratios", "modal damping ratios, fractions in (0, 1), lowest mode first"},
       {"building.rayleigh_alpha_per_s", "Rayleigh mass coefficient α, 1/s (C = αM + βK)"},
       {"building.rayleigh_beta_s", "Rayleigh stiffness coefficient β, s"},
-      {"wind.source", "kaimal (generated) or csv (from wind.csv)"},
+      {"building.modes", "lowest modes the plant keeps, plus a residual for the rest (absent: all, dense)"},
+      {"wind.source", "kaimal (generated along-wind), csv (from wind.csv) or across (generated across-wind)"},
       {"wind.csv", "wind load file, relative to the scenario file"},
       {"wind.seed", "seed of the random phases (whole number)"},
-      {"wind.floors", "same (one history on every floor, the paper) or independent"},
+      {"wind.floors", "same (one history on every floor, the paper) or independent (kaimal only)"},
       {"wind.shear_velocity_mps", "Kaimal shear velocity U*, m/s (default 2)"},
-      {"wind.mean_speed_mps", "mean wind speed V̄(z), m/s (default 20)"},
-      {"wind.height_m", "reference height z, m (default 17.5)"},
-      {"wind.n_frequencies", "number of frequencies N of the spectral representation (8192)"},
-      {"wind.period_s", "T0 = 2π/Δω, s (81.92: Δω = 0.0767 rad/s)"},
+      {"wind.mean_speed_mps", "mean wind speed V̄(z), m/s (default 20); across: U_H at the roof (40)"},
+      {"wind.height_m", "reference height z, m (default 17.5); across: roof height H (306)"},
+      {"wind.n_frequencies", "number of frequencies N of the spectral representation (8192; across 1024)"},
+      {"wind.period_s", "T0 = 2π/Δω, s (81.92: Δω = 0.0767 rad/s; across 327.68)"},
       {"wind.air_density_kg_m3", "air density ρ, kg/m³ (1.225)"},
-      {"wind.force_coefficient", "wind force coefficient C (1.3)"},
-      {"wind.area_m2", "tributary area per floor A, m² (35)"},
-      {"wind.ramp_s", "raised-cosine onset of the load, s (10 generated, 0 csv)"},
+      {"wind.force_coefficient", "wind force coefficient C (1.3, kaimal)"},
+      {"wind.area_m2", "tributary area per floor A, m² (35, kaimal)"},
+      {"wind.strouhal", "across: Strouhal number St, f_s = St U_H / D (0.1)"},
+      {"wind.bandwidth", "across: relative bandwidth B of the shedding peak, in (0, 1] (0.3)"},
+      {"wind.width_m", "across: building width D across the wind, m (42)"},
+      {"wind.lift_coefficient_rms", "across: rms lift coefficient C_L' (0.25)"},
+      {"wind.profile_exponent", "across: α of the floor profile (z_i/H)^α, >= 0 (0.3)"},
+      {"wind.ramp_s", "raised-cosine onset of the load, s (10 kaimal and across, 0 csv)"},
       {"controller.bhat", "b̂ in 1/kg"},
       {"controller.bhat_over_b", "b̂ as a multiple of the true b_r (default 5)"},
       {"controller.assumed_top_mass_kg", "b̂ = n / m_n from an assumed top-floor mass (Eq. 27)"},
@@ -68,6 +74,9 @@ const std::vector<KeyInfo>& KnownKeys() {
       {"sim.actuation_delay_steps", "periods between a command and its effect (0)"},
       {"sim.divergence_factor", "stop when the response exceeds this × the uncontrolled peak (100)"},
       {"sim.output_every", "timeseries.csv keeps every n-th step (10)"},
+      {"criteria.accel_floors", "floors whose worst RMS/peak acceleration gives J1/J7"},
+      {"criteria.upper_floors", "floors whose mean RMS/peak ratios give J2/J8 (and J4/J10)"},
+      {"criteria.reference_floor", "floor whose uncontrolled response normalises J1/J7"},
   };
   return keys;
 }
@@ -88,9 +97,24 @@ std::string Scenario::Describe() const {
     o << "  rayleigh_alpha_per_s: " << Num(building.damping.rayleigh_alpha_per_s) << "\n";
     o << "  rayleigh_beta_s: " << Num(building.damping.rayleigh_beta_s) << "\n";
   }
+  if (building.modes > 0) o << "  modes: " << building.modes << "\n";
   o << "wind:\n";
   if (wind.source == WindConfig::Source::kCsv) {
     o << "  source: csv\n  csv: " << wind.csv.string() << "\n";
+    o << "  ramp_s: " << Num(wind.ramp_s) << "\n";
+  } else if (wind.source == WindConfig::Source::kAcross) {
+    const wind::AcrossParams& a = wind.across;
+    o << "  source: across\n  seed: " << wind.seed << "\n";
+    o << "  mean_speed_mps: " << Num(a.mean_speed_mps) << "\n";
+    o << "  height_m: " << Num(a.height_m) << "\n";
+    o << "  width_m: " << Num(a.width_m) << "\n";
+    o << "  strouhal: " << Num(a.strouhal) << "\n";
+    o << "  bandwidth: " << Num(a.bandwidth) << "\n";
+    o << "  lift_coefficient_rms: " << Num(a.lift_coefficient_rms) << "\n";
+    o << "  profile_exponent: " << Num(a.profile_exponent) << "\n";
+    o << "  air_density_kg_m3: " << Num(a.air_density_kg_m3) << "\n";
+    o << "  n_frequencies: " << wind.spectral.n_frequencies << "\n";
+    o << "  period_s: " << Num(wind.spectral.period_s) << "\n";
     o << "  ramp_s: " << Num(wind.ramp_s) << "\n";
   } else {
     o << "  source: kaimal\n  seed: " << wind.seed << "\n";
@@ -134,6 +158,16 @@ std::string Scenario::Describe() const {
   o << "  actuation_delay_steps: " << sim.actuation_delay_steps << "\n";
   o << "  divergence_factor: " << Num(sim.divergence_factor) << "\n";
   o << "  output_every: " << sim.output_every << "\n";
+  if (criteria.reference_floor > 0) {
+    const auto ints = [](const std::vector<int>& v) {
+      std::string t = "[";
+      for (std::size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + std::to_string(v[i]);
+      return t + "]";
+    };
+    o << "criteria:\n  accel_floors: " << ints(criteria.accel_floors) << "\n";
+    o << "  upper_floors: " << ints(criteria.upper_floors) << "\n";
+    o << "  reference_floor: " << criteria.reference_floor << "\n";
+  }
   return o.str();
 }
 

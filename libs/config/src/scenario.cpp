@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <initializer_list>
 #include <map>
 #include <sstream>
 
@@ -14,7 +15,7 @@
 namespace amdtdc::config {
 namespace {
 
-const char* const kSections[] = {"building", "wind", "controller", "actuator", "safety", "sim"};
+const char* const kSections[] = {"building", "wind", "controller", "actuator", "safety", "sim", "criteria"};
 const char* const kGainKeys[] = {"controller.bhat", "controller.bhat_over_b",
                                  "controller.assumed_top_mass_kg"};
 
@@ -88,7 +89,7 @@ Entries Flatten(const std::string& file, const YAML::Node& root) {
     Location where = LocOf(file, section.first);
     if (std::find(std::begin(kSections), std::end(kSections), name) == std::end(kSections)) {
       Fail(where, "unknown section '" + name +
-                      "': expected building, wind, controller, actuator, safety or sim");
+                      "': expected building, wind, controller, actuator, safety, sim or criteria");
     }
     if (section.second.IsNull()) continue;
     if (!section.second.IsMap()) Fail(where, name + ": expected a mapping of keys");
@@ -250,6 +251,16 @@ void ReadBuilding(const Reader& r, const Entries& e, const std::filesystem::path
                                          r.Text("building.stiffness_matrix_csv", ""), file);
   }
 
+  if (r.Has("building.modes")) {
+    b.modes = static_cast<int>(r.Integer("building.modes", 0, 1, "modes kept, lowest first"));
+    b.modes_location = r.Where("building.modes");
+    if (b.is_shear() && b.modes > static_cast<int>(b.floor_mass_kg.size())) {
+      Fail(b.modes_location, "building.modes = " + std::to_string(b.modes) +
+                                 ": the building has " + std::to_string(b.floor_mass_kg.size()) +
+                                 " modes: give 1.." + std::to_string(b.floor_mass_kg.size()) +
+                                 ", or remove the key for the full building");
+    }
+  }
   const bool ratios = r.Has("building.damping_ratios");
   const bool rayleigh = r.Has("building.rayleigh_alpha_per_s") || r.Has("building.rayleigh_beta_s");
   if (ratios == rayleigh) {
@@ -295,10 +306,99 @@ void ReadBuilding(const Reader& r, const Entries& e, const std::filesystem::path
   }
 }
 
+// Keys of one generated source: under another source they would be ignored without a word.
+// (The Kaimal keys under csv are still accepted, as before wind.source: across.)
+const char* const kKaimalOnlyKeys[] = {"wind.shear_velocity_mps", "wind.force_coefficient",
+                                       "wind.area_m2"};
+const char* const kAcrossOnlyKeys[] = {"wind.strouhal", "wind.bandwidth", "wind.width_m",
+                                       "wind.lift_coefficient_rms", "wind.profile_exponent"};
+
+struct PositiveKey {
+  const char* key;
+  double* target;
+  const char* unit;
+};
+
+void ReadPositives(const Reader& r, std::initializer_list<PositiveKey> keys) {
+  for (const PositiveKey& p : keys) {
+    *p.target = r.Number(p.key, *p.target, p.unit);
+    if (r.Has(p.key)) RequirePositive(r.Where(p.key), p.key, *p.target, false);
+  }
+}
+
+const char* SourceName(WindConfig::Source source) {
+  switch (source) {
+    case WindConfig::Source::kKaimal: return "kaimal";
+    case WindConfig::Source::kCsv: return "csv";
+    case WindConfig::Source::kAcross: return "across";
+  }
+  return "kaimal";
+}
+
+void RefuseKeysOfOtherSources(const Reader& r, WindConfig::Source source) {
+  const std::string name = SourceName(source);
+  if (source != WindConfig::Source::kAcross) {
+    for (const char* key : kAcrossOnlyKeys) {
+      if (!r.Has(key)) continue;
+      Fail(r.Where(key), std::string(key) + " is set but wind.source is " + name +
+                             ": it belongs to the across-wind load: set wind.source: across or "
+                             "remove " + key);
+    }
+  } else {
+    for (const char* key : kKaimalOnlyKeys) {
+      if (!r.Has(key)) continue;
+      Fail(r.Where(key), std::string(key) +
+                             " is set but wind.source is across: it belongs to the Kaimal "
+                             "along-wind load: set wind.source: kaimal or remove " + key);
+    }
+  }
+}
+
+// The synthesis band against the shedding peak; the message is the wind library's, placed at
+// the first of the keys that decide it which the scenario sets.
+void CheckAcrossBandAt(const Reader& r, const WindConfig& w) {
+  try {
+    wind::CheckAcrossBand(w.across, w.spectral);
+  } catch (const InputError& e) {
+    for (const char* key : {"wind.n_frequencies", "wind.period_s", "wind.mean_speed_mps",
+                            "wind.strouhal", "wind.width_m", "wind.bandwidth"}) {
+      if (r.Has(key)) Fail(r.Where(key), e.what());
+    }
+    Fail(r.Where("wind.source"), e.what());
+  }
+}
+
+void ReadAcross(const Reader& r, WindConfig& w) {
+  wind::AcrossParams& a = w.across;
+  w.spectral = wind::AcrossSpectralDefaults();
+  ReadPositives(r, {{"wind.mean_speed_mps", &a.mean_speed_mps, "m/s"},
+                    {"wind.height_m", &a.height_m, "m"},
+                    {"wind.width_m", &a.width_m, "m"},
+                    {"wind.strouhal", &a.strouhal, "dimensionless"},
+                    {"wind.lift_coefficient_rms", &a.lift_coefficient_rms, "dimensionless"},
+                    {"wind.air_density_kg_m3", &a.air_density_kg_m3, "kg/m^3"},
+                    {"wind.period_s", &w.spectral.period_s, "s"}});
+  a.bandwidth = r.Number("wind.bandwidth", a.bandwidth, "dimensionless");
+  if (r.Has("wind.bandwidth") && !(a.bandwidth > 0.0 && a.bandwidth <= 1.0)) {
+    Fail(r.Where("wind.bandwidth"),
+         "wind.bandwidth = " + Num(a.bandwidth) +
+             ": must be in (0, 1] (the relative width B of a narrow shedding peak, 0.3 for a "
+             "square section)");
+  }
+  a.profile_exponent = r.Number("wind.profile_exponent", a.profile_exponent, "dimensionless");
+  if (r.Has("wind.profile_exponent") &&
+      !(a.profile_exponent >= 0.0 && std::isfinite(a.profile_exponent))) {
+    Fail(r.Where("wind.profile_exponent"),
+         "wind.profile_exponent = " + Num(a.profile_exponent) +
+             ": must be a finite number >= 0 (0: the same force on every floor)");
+  }
+}
+
 void ReadWind(const Reader& r, const std::filesystem::path& file, WindConfig& w) {
-  w.source = r.Choice("wind.source", "kaimal", {"kaimal", "csv"}) == "csv"
-                 ? WindConfig::Source::kCsv
-                 : WindConfig::Source::kKaimal;
+  const std::string source = r.Choice("wind.source", "kaimal", {"kaimal", "csv", "across"});
+  w.source = source == "csv"      ? WindConfig::Source::kCsv
+             : source == "across" ? WindConfig::Source::kAcross
+                                  : WindConfig::Source::kKaimal;
   if (w.source == WindConfig::Source::kCsv) {
     if (!r.Has("wind.csv")) {
       Fail(r.Where("wind.source"), "wind.source = csv but wind.csv is missing: give the path of "
@@ -307,29 +407,29 @@ void ReadWind(const Reader& r, const std::filesystem::path& file, WindConfig& w)
     w.csv_location = r.Where("wind.csv");
     w.csv = ResolvePath(w.csv_location, r.Text("wind.csv", ""), file);
   } else if (r.Has("wind.csv")) {
-    Fail(r.Where("wind.csv"), "wind.csv is set but wind.source is kaimal: set wind.source: csv "
-                              "to use the file, or remove wind.csv");
+    Fail(r.Where("wind.csv"), "wind.csv is set but wind.source is " + source +
+                                  ": set wind.source: csv to use the file, or remove wind.csv");
   }
+  RefuseKeysOfOtherSources(r, w.source);
   w.seed = static_cast<std::uint64_t>(r.Integer("wind.seed", 1, 0, "random seed"));
   w.independent_floors =
       r.Choice("wind.floors", "same", {"same", "independent"}) == "independent";
-  struct Pos {
-    const char* key;
-    double* target;
-    const char* unit;
-  };
-  const Pos positives[] = {
-      {"wind.shear_velocity_mps", &w.kaimal.shear_velocity_mps, "m/s"},
-      {"wind.mean_speed_mps", &w.kaimal.mean_speed_mps, "m/s"},
-      {"wind.height_m", &w.kaimal.height_m, "m"},
-      {"wind.period_s", &w.spectral.period_s, "s"},
-      {"wind.air_density_kg_m3", &w.load.air_density_kg_m3, "kg/m^3"},
-      {"wind.force_coefficient", &w.load.force_coefficient, "dimensionless"},
-      {"wind.area_m2", &w.load.area_m2, "m^2"},
-  };
-  for (const Pos& p : positives) {
-    *p.target = r.Number(p.key, *p.target, p.unit);
-    if (r.Has(p.key)) RequirePositive(r.Where(p.key), p.key, *p.target, false);
+  if (w.source == WindConfig::Source::kAcross) {
+    if (w.independent_floors) {
+      Fail(r.Where("wind.floors"),
+           "wind.floors = independent: the across-wind load is one history g(t), fully "
+           "correlated over height (floor i gets p_i g(t)), so floors cannot have their own "
+           "phases: remove wind.floors or set it to same");
+    }
+    ReadAcross(r, w);
+  } else {
+    ReadPositives(r, {{"wind.shear_velocity_mps", &w.kaimal.shear_velocity_mps, "m/s"},
+                      {"wind.mean_speed_mps", &w.kaimal.mean_speed_mps, "m/s"},
+                      {"wind.height_m", &w.kaimal.height_m, "m"},
+                      {"wind.period_s", &w.spectral.period_s, "s"},
+                      {"wind.air_density_kg_m3", &w.load.air_density_kg_m3, "kg/m^3"},
+                      {"wind.force_coefficient", &w.load.force_coefficient, "dimensionless"},
+                      {"wind.area_m2", &w.load.area_m2, "m^2"}});
   }
   w.ramp_s = r.Number("wind.ramp_s", w.source == WindConfig::Source::kCsv ? 0.0 : 10.0, "s");
   if (r.Has("wind.ramp_s") && (w.ramp_s < 0.0 || std::isinf(w.ramp_s))) {
@@ -338,6 +438,7 @@ void ReadWind(const Reader& r, const std::filesystem::path& file, WindConfig& w)
   }
   w.spectral.n_frequencies = static_cast<int>(
       r.Integer("wind.n_frequencies", w.spectral.n_frequencies, 1, "count of frequencies"));
+  if (w.source == WindConfig::Source::kAcross) CheckAcrossBandAt(r, w);
 }
 
 void ReadController(const Reader& r, ControllerConfig& c) {
@@ -486,6 +587,47 @@ Override ParseOverride(const std::string& text) {
   return Override{text.substr(0, eq), text.substr(eq + 1)};
 }
 
+void ReadCriteria(const Reader& r, const BuildingConfig& b, CriteriaConfig& c) {
+  const bool any = r.Has("criteria.accel_floors") || r.Has("criteria.upper_floors") ||
+                   r.Has("criteria.reference_floor");
+  if (!any) return;
+  for (const char* key : {"criteria.accel_floors", "criteria.upper_floors", "criteria.reference_floor"}) {
+    if (!r.Has(key)) {
+      Fail(r.Where(r.Has("criteria.reference_floor") ? "criteria.reference_floor"
+                   : r.Has("criteria.accel_floors")  ? "criteria.accel_floors"
+                                                     : "criteria.upper_floors"),
+           std::string("criteria: ") + key +
+               " is missing: give criteria.accel_floors, criteria.upper_floors and "
+               "criteria.reference_floor together");
+    }
+  }
+  // The floor count is known here only for a shear building; matrix buildings are checked
+  // when the building is built.
+  const long long top = b.is_shear() ? static_cast<long long>(b.floor_mass_kg.size()) : 9.0e15;
+  const auto floors = [&](const char* key) {
+    std::vector<int> out;
+    const std::vector<double> v = r.List(key, "floor numbers, bottom floor 1");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i] != std::floor(v[i]) || v[i] < 1 || v[i] > static_cast<double>(top)) {
+        Fail(r.Where(key), std::string(key) + "[" + std::to_string(i) + "] = " + Num(v[i]) +
+                               ": expected a floor number in 1.." +
+                               (b.is_shear() ? std::to_string(top) : std::string("n")));
+      }
+      out.push_back(static_cast<int>(v[i]));
+    }
+    return out;
+  };
+  c.accel_floors = floors("criteria.accel_floors");
+  c.upper_floors = floors("criteria.upper_floors");
+  c.reference_floor =
+      static_cast<int>(r.Integer("criteria.reference_floor", 0, 1, "floor number, bottom floor 1"));
+  if (c.reference_floor > top) {
+    Fail(r.Where("criteria.reference_floor"),
+         "criteria.reference_floor = " + std::to_string(c.reference_floor) +
+             ": expected a floor number in 1.." + std::to_string(top));
+  }
+}
+
 Scenario LoadScenario(const std::filesystem::path& file, const std::vector<Override>& overrides) {
   const std::string name = file.string();
   YAML::Node root;
@@ -523,6 +665,7 @@ Scenario LoadScenario(const std::filesystem::path& file, const std::vector<Overr
   ReadController(r, s.controller);
   ReadSim(r, s, s.sim, s.actuator);
   ReadSafety(r, s.safety);
+  ReadCriteria(r, s.building, s.criteria);
   return s;
 }
 

@@ -101,9 +101,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MisspelledKey", kB + "controller:\n  bhat_over: 2\n", {},
                 "FILE:6: unknown key 'controller.bhat_over' (did you mean "
                 "'controller.bhat_over_b'?)"},
+        BadCase{"ModesAboveTheFloors", kB + "  modes: 3\n", {},
+                "FILE:5: building.modes = 3: the building has 2 modes: give 1..2, or remove the "
+                "key for the full building"},
+        BadCase{"ModesZero", kB + "  modes: 0\n", {},
+                "FILE:5: building.modes = 0: expected a whole number >= 1 (modes kept, lowest "
+                "first)"},
+        BadCase{"CriteriaIncomplete", kB + "criteria:\n  reference_floor: 2\n", {},
+                "FILE:6: criteria: criteria.accel_floors is missing: give "
+                "criteria.accel_floors, criteria.upper_floors and criteria.reference_floor "
+                "together"},
+        BadCase{"CriteriaFloorAboveTop",
+                kB + "criteria:\n  accel_floors: [1, 3]\n  upper_floors: [2]\n  reference_floor: 2\n",
+                {}, "FILE:6: criteria.accel_floors[1] = 3: expected a floor number in 1..2"},
         BadCase{"UnknownSection", kB + "simulation:\n  dt_s: 1\n", {},
                 "FILE:5: unknown section 'simulation': expected building, wind, controller, "
-                "actuator, safety or sim"},
+                "actuator, safety, sim or criteria"},
         BadCase{"SafetyFractionOutOfRange", kB + "safety:\n  degraded_force_fraction: 1.5\n", {},
                 "FILE:6: safety.degraded_force_fraction = 1.5: must be in (0, 1]"},
         BadCase{"SafetyTimeNotPositive", kB + "safety:\n  command_timeout_s: 0\n", {},
@@ -168,7 +181,80 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BadTde", kB + "controller:\n  tde: naive\n", {},
                 "FILE:6: controller.tde = 'naive': expected aligned or paper"},
         BadCase{"BadWindSource", kB + "wind:\n  source: file\n", {},
-                "FILE:6: wind.source = 'file': expected kaimal or csv"},
+                "FILE:6: wind.source = 'file': expected kaimal, csv or across"},
+        BadCase{"AcrossWidthNotPositive", kB + "wind:\n  source: across\n  width_m: 0\n", {},
+                "FILE:7: wind.width_m = 0: must be a finite number > 0"},
+        BadCase{"AcrossStrouhalNegative", kB + "wind:\n  source: across\n  strouhal: -0.1\n",
+                {}, "FILE:7: wind.strouhal = -0.1: must be a finite number > 0"},
+        BadCase{"AcrossLiftInfinite",
+                kB + "wind:\n  source: across\n  lift_coefficient_rms: .inf\n", {},
+                "FILE:7: wind.lift_coefficient_rms = .inf: must be a finite number > 0"},
+        BadCase{"AcrossMeanSpeedZero", kB + "wind:\n  source: across\n  mean_speed_mps: 0\n",
+                {}, "FILE:7: wind.mean_speed_mps = 0: must be a finite number > 0"},
+        BadCase{"AcrossHeightNotANumber", kB + "wind:\n  source: across\n  height_m: tall\n",
+                {}, "FILE:7: wind.height_m = 'tall': expected a number (m)"},
+        BadCase{"AcrossDensityNegative",
+                kB + "wind:\n  source: across\n  air_density_kg_m3: -1\n", {},
+                "FILE:7: wind.air_density_kg_m3 = -1: must be a finite number > 0"},
+        BadCase{"AcrossBandwidthAboveOne", kB + "wind:\n  source: across\n  bandwidth: 1.5\n",
+                {},
+                "FILE:7: wind.bandwidth = 1.5: must be in (0, 1] (the relative width B of a "
+                "narrow shedding peak, 0.3 for a square section)"},
+        BadCase{"AcrossBandwidthZero", kB + "wind:\n  source: across\n  bandwidth: 0\n", {},
+                "FILE:7: wind.bandwidth = 0: must be in (0, 1] (the relative width B of a "
+                "narrow shedding peak, 0.3 for a square section)"},
+        BadCase{"AcrossProfileExponentNegative",
+                kB + "wind:\n  source: across\n  profile_exponent: -0.5\n", {},
+                "FILE:7: wind.profile_exponent = -0.5: must be a finite number >= 0 (0: the "
+                "same force on every floor)"},
+        BadCase{"AcrossSeedNegative", kB + "wind:\n  source: across\n  seed: -1\n", {},
+                "FILE:7: wind.seed = -1: expected a whole number >= 0 (random seed)"},
+        BadCase{"AcrossRampNegative", kB + "wind:\n  source: across\n  ramp_s: -2\n", {},
+                "FILE:7: wind.ramp_s = -2: must be a finite number >= 0 (0: no onset ramp)"},
+        BadCase{"AcrossNoFrequencies", kB + "wind:\n  source: across\n  n_frequencies: 0\n",
+                {},
+                "FILE:7: wind.n_frequencies = 0: expected a whole number >= 1 (count of "
+                "frequencies)"},
+        BadCase{"AcrossIndependentFloors",
+                kB + "wind:\n  source: across\n  floors: independent\n", {},
+                "FILE:7: wind.floors = independent: the across-wind load is one history g(t), "
+                "fully correlated over height (floor i gets p_i g(t)), so floors cannot have "
+                "their own phases: remove wind.floors or set it to same"},
+        BadCase{"AcrossKeyUnderKaimal", kB + "wind:\n  strouhal: 0.12\n", {},
+                "FILE:6: wind.strouhal is set but wind.source is kaimal: it belongs to the "
+                "across-wind load: set wind.source: across or remove wind.strouhal"},
+        BadCase{"AcrossKeyUnderCsv",
+                kB + "wind:\n  source: csv\n  csv: w.csv\n  profile_exponent: 0.2\n", {},
+                "FILE:8: wind.profile_exponent is set but wind.source is csv: it belongs to the "
+                "across-wind load: set wind.source: across or remove wind.profile_exponent"},
+        BadCase{"KaimalKeyUnderAcross", kB + "wind:\n  source: across\n  area_m2: 35\n", {},
+                "FILE:7: wind.area_m2 is set but wind.source is across: it belongs to the "
+                "Kaimal along-wind load: set wind.source: kaimal or remove wind.area_m2"},
+        BadCase{"CsvPathUnderAcross", kB + "wind:\n  source: across\n  csv: w.csv\n", {},
+                "FILE:7: wind.csv is set but wind.source is across: set wind.source: csv to "
+                "use the file, or remove wind.csv"},
+        BadCase{"AcrossBandBelowThePeak",
+                kB + "wind:\n  source: across\n  n_frequencies: 50\n", {},
+                "FILE:7: wind.n_frequencies = 50: the simulated band wind.n_frequencies / "
+                "wind.period_s = 0.1525878906 Hz (wind.period_s = 327.68 s) must reach f_s (1 + "
+                "3 wind.bandwidth) = 0.180952381 Hz (f_s = wind.strouhal * "
+                "wind.mean_speed_mps / wind.width_m = 0.09523809524 Hz): raise "
+                "wind.n_frequencies to at least 60 or shorten wind.period_s to at most "
+                "276.3157895 s (keeping wind.period_s / sim.dt_s >= 2 wind.n_frequencies)"},
+        BadCase{"AcrossBandBelowThePeakOfANarrowTower",
+                kB + "wind:\n  source: across\n  width_m: 2\n", {},
+                "FILE:7: wind.n_frequencies = 1024: the simulated band wind.n_frequencies / "
+                "wind.period_s = 3.125 Hz (wind.period_s = 327.68 s) must reach f_s (1 + "
+                "3 wind.bandwidth) = 3.8 Hz (f_s = wind.strouhal * wind.mean_speed_mps / "
+                "wind.width_m = 2 Hz): raise wind.n_frequencies to at least 1246 or shorten "
+                "wind.period_s to at most 269.4736842 s (keeping wind.period_s / sim.dt_s >= 2 "
+                "wind.n_frequencies)"},
+        BadCase{"AcrossPeriodTooShortToResolveThePeak",
+                kB + "wind:\n  source: across\n  period_s: 65.536\n", {},
+                "FILE:7: wind.period_s = 65.536: the frequency step 1 / wind.period_s = "
+                "0.01525878906 Hz must be at most wind.bandwidth * f_s / 2 = 0.01428571429 Hz "
+                "to resolve the shedding peak (f_s = wind.strouhal * wind.mean_speed_mps / "
+                "wind.width_m = 0.09523809524 Hz): lengthen wind.period_s to at least 70 s"},
         BadCase{"CsvWithoutPath", kB + "wind:\n  source: csv\n", {},
                 "FILE:6: wind.source = csv but wind.csv is missing: give the path of the wind "
                 "load file (relative to the scenario file)"},
@@ -209,6 +295,83 @@ TEST(LoadScenario, ResolvesWindCsvAgainstTheScenarioFolder) {
       WriteScenario("csvwind.yaml", kB + "wind:\n  source: csv\n  csv: loads/w.csv\n"), {});
   EXPECT_EQ(s.wind.csv, std::filesystem::temp_directory_path() / "amdtdc_config_test/loads/w.csv");
   EXPECT_EQ(s.wind.ramp_s, 0.0);
+}
+
+Scenario LoadText(const std::string& text, std::vector<Override> overrides = {}) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return LoadScenario(WriteScenario(std::string(info->name()) + ".yaml", text), overrides);
+}
+
+TEST(LoadScenario, KaimalDefaultsAreThoseOfThePaperBuilding) {
+  const Scenario s = LoadText(kB);
+  EXPECT_EQ(s.wind.source, WindConfig::Source::kKaimal);
+  EXPECT_EQ(s.wind.kaimal.mean_speed_mps, 20.0);
+  EXPECT_EQ(s.wind.kaimal.height_m, 17.5);
+  EXPECT_EQ(s.wind.spectral.n_frequencies, 8192);
+  EXPECT_EQ(s.wind.spectral.period_s, 81.92);
+  EXPECT_EQ(s.wind.ramp_s, 10.0);
+}
+
+TEST(LoadScenario, AcrossDefaultsAreThoseOfTheTower) {
+  const Scenario s = LoadText(kB + "wind:\n  source: across\n");
+  EXPECT_EQ(s.wind.source, WindConfig::Source::kAcross);
+  const wind::AcrossParams& a = s.wind.across;
+  EXPECT_EQ(a.mean_speed_mps, 40.0);
+  EXPECT_EQ(a.height_m, 306.0);
+  EXPECT_EQ(a.width_m, 42.0);
+  EXPECT_EQ(a.strouhal, 0.1);
+  EXPECT_EQ(a.bandwidth, 0.3);
+  EXPECT_EQ(a.lift_coefficient_rms, 0.25);
+  EXPECT_EQ(a.air_density_kg_m3, 1.225);
+  EXPECT_EQ(a.profile_exponent, 0.3);
+  EXPECT_EQ(s.wind.spectral.n_frequencies, 1024);
+  EXPECT_EQ(s.wind.spectral.period_s, 327.68);
+  EXPECT_EQ(s.wind.ramp_s, 10.0);
+  EXPECT_EQ(s.wind.seed, 1u);
+  EXPECT_FALSE(s.wind.independent_floors);
+}
+
+TEST(LoadScenario, SharedWindKeysFillTheAcrossParametersNotKaimals) {
+  const Scenario s = LoadText(kB + "wind:\n  source: across\n  mean_speed_mps: 30\n"
+                                   "  height_m: 200\n  air_density_kg_m3: 1.2\n  seed: 7\n"
+                                   "  floors: same\n  ramp_s: 0\n",
+                              {{"wind.n_frequencies", "2048"}, {"wind.period_s", "400"},
+                               {"wind.strouhal", "0.12"}, {"wind.profile_exponent", "0"}});
+  const wind::AcrossParams& a = s.wind.across;
+  EXPECT_EQ(a.mean_speed_mps, 30.0);
+  EXPECT_EQ(a.height_m, 200.0);
+  EXPECT_EQ(a.air_density_kg_m3, 1.2);
+  EXPECT_EQ(a.strouhal, 0.12);
+  EXPECT_EQ(a.profile_exponent, 0.0);
+  EXPECT_EQ(s.wind.spectral.n_frequencies, 2048);
+  EXPECT_EQ(s.wind.spectral.period_s, 400.0);
+  EXPECT_EQ(s.wind.seed, 7u);
+  EXPECT_EQ(s.wind.ramp_s, 0.0);
+  EXPECT_EQ(s.wind.kaimal.mean_speed_mps, 20.0);
+  EXPECT_EQ(s.wind.kaimal.height_m, 17.5);
+  EXPECT_EQ(s.wind.load.air_density_kg_m3, 1.225);
+}
+
+TEST(LoadScenario, DescribesTheAcrossLoadWithItsOwnKeys) {
+  const Scenario s = LoadText(kB + "wind:\n  source: across\n  width_m: 40\n");
+  const std::string d = s.Describe();
+  EXPECT_NE(d.find("wind:\n  source: across\n  seed: 1\n  mean_speed_mps: 40\n  height_m: 306\n"
+                   "  width_m: 40\n  strouhal: 0.1\n  bandwidth: 0.3\n"
+                   "  lift_coefficient_rms: 0.25\n  profile_exponent: 0.3\n"
+                   "  air_density_kg_m3: 1.225\n  n_frequencies: 1024\n  period_s: 327.68\n"
+                   "  ramp_s: 10\ncontroller:"),
+            std::string::npos)
+      << d;
+  EXPECT_EQ(d.find("shear_velocity_mps"), std::string::npos);
+}
+
+TEST(KnownKeys, ListTheAcrossKeys) {
+  for (const char* key : {"wind.strouhal", "wind.bandwidth", "wind.width_m",
+                          "wind.lift_coefficient_rms", "wind.profile_exponent"}) {
+    bool found = false;
+    for (const KeyInfo& k : KnownKeys()) found = found || std::string(k.key) == key;
+    EXPECT_TRUE(found) << key;
+  }
 }
 
 TEST(LoadScenario, ThePresetIsValid) {

@@ -28,7 +28,7 @@ PlantLoop::PlantLoop(const sim::SimSetup& setup, const PlantLoopConfig& config,
                      safety::Mode initial, std::int64_t t0_ns)
     : setup_(setup),
       config_(config),
-      plant_(setup.discrete, setup.actuator, setup.wind.columns()),
+      plant_(sim::MakePlant(setup)),
       state_(plant_.InitialState()),
       twin_(plant_.InitialState()),
       guard_(config.guard, initial, t0_ns),
@@ -220,15 +220,15 @@ void PlantLoop::Watch(std::int64_t now_ns, bool on_time) {
   }
 }
 
-PeriodReport PlantLoop::End(std::int64_t now_ns, Eigen::VectorXd* floor_accel) {
+PeriodReport PlantLoop::End(std::int64_t now_ns, sim::FloorResponse* floors) {
   const std::int64_t now = GuardTime(now_ns);
   Watch(now, report_.on_time);
   if (config_.realtime) {
     plant_.AdvancePartial(state_, parts_, units_ - pos_, force_n_, wind_);
-    plant_.CompleteSample(state_, force_n_, wind_, floor_accel);
+    plant_.CompleteSample(state_, force_n_, wind_, floors);
   } else {
     // Lockstep: one exact step per period, as `amdtdc simulate` takes it.
-    plant_.Step(state_, force_n_, wind_, floor_accel);
+    plant_.Step(state_, force_n_, wind_, floors);
   }
   report_.force_n = force_n_;
   report_.mode = guard_.mode();

@@ -49,6 +49,39 @@ void WriteSummaryJson(const std::filesystem::path& path, const sim::SimSetup& se
   j.Number("normalized_rms_accel", r.normalized_rms_accel());
   j.Number("divergence_limit_accel_mps2",
            sim::DivergenceLimits::From(r.uncontrolled, setup.divergence_factor).accel_mps2);
+  if (setup.evaluation.enabled()) {
+    const int n = setup.building.dofs();
+    const sim::Criteria c = sim::EvaluateCriteria(setup.evaluation, n, r.controlled, r.uncontrolled);
+    j.BeginObject("criteria");
+    j.Number("j1_rms_accel", c.j1);
+    j.Number("j2_rms_accel_upper", c.j2);
+    j.Number("j3_rms_disp", c.j3);
+    j.Number("j4_rms_disp_upper", c.j4);
+    j.Number("j7_peak_accel", c.j7);
+    j.Number("j8_peak_accel_upper", c.j8);
+    j.Number("j9_peak_disp", c.j9);
+    j.Number("j10_peak_disp_upper", c.j10);
+    j.Integer("reference_floor", setup.evaluation.reference);
+    j.EndObject();
+    j.BeginArray("floors");
+    for (const sim::FloorStats& f : r.controlled.floors) {
+      const sim::FloorStats* o = r.uncontrolled.Floor(f.floor);
+      j.BeginObject();
+      j.Integer("floor", f.floor);
+      j.Number("rms_accel_mps2", f.rms_accel_mps2);
+      j.Number("peak_accel_mps2", f.peak_accel_mps2);
+      j.Number("rms_disp_m", f.rms_disp_m);
+      j.Number("peak_disp_m", f.peak_disp_m);
+      if (o) {
+        j.Number("uncontrolled_rms_accel_mps2", o->rms_accel_mps2);
+        j.Number("uncontrolled_peak_accel_mps2", o->peak_accel_mps2);
+        j.Number("uncontrolled_rms_disp_m", o->rms_disp_m);
+        j.Number("uncontrolled_peak_disp_m", o->peak_disp_m);
+      }
+      j.EndObject();
+    }
+    j.EndArray();
+  }
   if (extra) extra(j);
   j.String("scenario", scenario_yaml);
   j.EndObject();

@@ -6,16 +6,41 @@
 
 namespace amdtdc::sim {
 
-Plant::Plant(const model::DiscreteModel& model, const ActuatorParams& actuator, int wind_columns)
-    : model_(model), actuator_(actuator), n_(model.n), wind_columns_(wind_columns) {
-  if (wind_columns != 1 && wind_columns != n_) {
-    throw std::invalid_argument("Plant: wind_columns must be 1 or the number of floors");
+namespace {
+
+template <typename... M>
+std::size_t Bytes(const M&... m) {
+  return (static_cast<std::size_t>(m.size()) + ...) * sizeof(double);
+}
+
+Eigen::MatrixXd FloorLoads(const WindInput& wind, int n) {
+  if (!wind.profile.empty()) {
+    if (wind.columns != 1 || static_cast<int>(wind.profile.size()) != n) {
+      throw std::invalid_argument("Plant: a wind profile needs 1 column and one value per floor");
+    }
+    return Eigen::Map<const Eigen::VectorXd>(wind.profile.data(), n);
   }
-  if (actuator.delay_steps < 0) throw std::invalid_argument("Plant: delay_steps must be >= 0");
+  if (wind.columns == 1) return Eigen::VectorXd::Ones(n);
+  if (wind.columns == n) return Eigen::MatrixXd::Identity(n, n);
+  throw std::invalid_argument("Plant: wind_columns must be 1 or the number of floors");
+}
+
+}  // namespace
+
+Plant::Plant(const model::DiscreteModel& model, const ActuatorParams& actuator, int wind_columns)
+    : Plant(model, actuator, WindInput{wind_columns, {}}) {}
+
+Plant::Plant(const model::DiscreteModel& model, const ActuatorParams& actuator,
+             const WindInput& wind)
+    : dt_s_(model.dt_s), actuator_(actuator), n_(model.n), states_(2 * model.n), model_(model) {
+  SetWind(wind);
   b_force_ = model_.bd.col(0);
   const Eigen::MatrixXd bw = model_.bd.rightCols(n_);
   const Eigen::MatrixXd dw = model_.da.rightCols(n_);
-  if (wind_columns == 1) {
+  if (!wind.profile.empty()) {
+    b_wind_ = bw * floor_loads_;
+    d_wind_ = dw * floor_loads_;
+  } else if (wind_columns_ == 1) {
     b_wind_ = bw.rowwise().sum();
     d_wind_ = dw.rowwise().sum();
   } else {
@@ -27,16 +52,79 @@ Plant::Plant(const model::DiscreteModel& model, const ActuatorParams& actuator, 
   d_top_wind_ = d_wind_.row(n_ - 1);
 }
 
+Plant::Plant(const model::ModalModel& modal, double dt_s, const ActuatorParams& actuator,
+             const WindInput& wind)
+    : modal_(true),
+      dt_s_(dt_s),
+      actuator_(actuator),
+      n_(modal.n),
+      states_(2 * modal.coordinates()),
+      modes_(modal),
+      step_(model::DiscretizeModal(modal, dt_s)) {
+  SetWind(wind);
+  top_ = modes_.shapes.row(n_ - 1);
+  g_force_ = top_.transpose().array();
+  g_wind_ = modes_.shapes.transpose() * floor_loads_;
+  damp_ = 2.0 * modes_.xi.array() * modes_.omega.array();
+  stiff_ = modes_.omega.array().square();
+}
+
+void Plant::SetWind(const WindInput& wind) {
+  if (actuator_.delay_steps < 0) throw std::invalid_argument("Plant: delay_steps must be >= 0");
+  wind_columns_ = wind.columns;
+  floor_loads_ = FloorLoads(wind, n_);
+}
+
+std::size_t Plant::bytes() const {
+  return Bytes(floor_loads_, model_.ad, model_.bd, model_.ca, model_.da, b_force_, b_wind_, c_top_,
+               d_top_wind_, d_wind_, modes_.omega, modes_.xi, modes_.shapes, step_.a11, step_.a12,
+               step_.a21, step_.a22, step_.b1, step_.b2, g_force_, g_wind_, damp_, stiff_, top_);
+}
+
+std::size_t Plant::PartialSteps::bytes() const {
+  std::size_t total = 0;
+  for (const PartialStep& p : pow2) total += Bytes(p.ad, p.b_force, p.b_wind);
+  for (const model::ModalStep& m : modal) total += Bytes(m.a11, m.a12, m.a21, m.a22, m.b1, m.b2);
+  return total;
+}
+
 PlantState Plant::InitialState() const {
   PlantState s;
-  s.z = Eigen::VectorXd::Zero(2 * n_);
-  s.scratch = Eigen::VectorXd::Zero(2 * n_);
+  s.z = Eigen::VectorXd::Zero(states_);
+  s.scratch = Eigen::VectorXd::Zero(states_);
+  if (modal_) s.load = Eigen::VectorXd::Zero(states_ / 2);
   s.pipeline.assign(static_cast<std::size_t>(actuator_.delay_steps), 0.0);
   return s;
 }
 
+FloorResponse Plant::MakeFloorResponse() const {
+  return FloorResponse{Eigen::VectorXd::Zero(n_), Eigen::VectorXd::Zero(n_)};
+}
+
+void Plant::LoadModes(PlantState& s, double force_n,
+                      const Eigen::Map<const Eigen::VectorXd>& w) const {
+  if (wind_columns_ == 1) {
+    s.load.array() = g_force_ * force_n + g_wind_.col(0).array() * w[0];
+  } else {
+    s.load.noalias() = g_wind_ * w;
+    s.load.array() += g_force_ * force_n;
+  }
+}
+
+void Plant::Integrate(PlantState& s, const model::ModalStep& step, double force_n,
+                      const Eigen::Map<const Eigen::VectorXd>& w) const {
+  const Eigen::Index m = states_ / 2;
+  LoadModes(s, force_n, w);
+  const auto p = s.load.array();
+  const auto q = s.z.head(m).array();
+  const auto v = s.z.tail(m).array();
+  s.scratch.head(m).array() = step.a11 * q + step.a12 * v + step.b1 * p;
+  s.scratch.tail(m).array() = step.a21 * q + step.a22 * v + step.b2 * p;
+  s.z.swap(s.scratch);
+}
+
 void Plant::Step(PlantState& s, double command_n, const double* wind_row,
-                 Eigen::VectorXd* floor_accel) const {
+                 FloorResponse* floors) const {
   double force = command_n;
   if (!s.pipeline.empty()) {
     force = s.pipeline[s.head];
@@ -45,11 +133,15 @@ void Plant::Step(PlantState& s, double command_n, const double* wind_row,
   }
   force = Limit(s, force);
   const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
-  s.scratch.noalias() = model_.ad * s.z;
-  s.scratch.noalias() += b_force_ * force;
-  s.scratch.noalias() += b_wind_ * w;
-  s.z.swap(s.scratch);
-  CompleteSample(s, force, wind_row, floor_accel);
+  if (modal_) {
+    Integrate(s, step_, force, w);
+  } else {
+    s.scratch.noalias() = model_.ad * s.z;
+    s.scratch.noalias() += b_force_ * force;
+    s.scratch.noalias() += b_wind_ * w;
+    s.z.swap(s.scratch);
+  }
+  CompleteSample(s, force, wind_row, floors);
 }
 
 double Plant::Limit(PlantState& s, double command_n) const {
@@ -61,15 +153,34 @@ double Plant::Limit(PlantState& s, double command_n) const {
 }
 
 void Plant::CompleteSample(PlantState& s, double force_n, const double* wind_row,
-                           Eigen::VectorXd* floor_accel) const {
+                           FloorResponse* floors) const {
   const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
-  s.accel_top_mps2 = c_top_.dot(s.z) + d_top_force_ * force_n + d_top_wind_.dot(w);
   s.applied_force_n = force_n;
   ++s.k;
-  if (floor_accel) {
-    floor_accel->noalias() = model_.ca * s.z;
-    floor_accel->noalias() += model_.da.col(0) * force_n;
-    floor_accel->noalias() += d_wind_ * w;
+  if (!modal_) {
+    s.accel_top_mps2 = c_top_.dot(s.z) + d_top_force_ * force_n + d_top_wind_.dot(w);
+    s.disp_top_m = s.z[n_ - 1];
+    s.vel_top_mps = s.z[2 * n_ - 1];
+    if (floors) {
+      floors->disp_m = s.z.head(n_);
+      floors->accel_mps2.noalias() = model_.ca * s.z;
+      floors->accel_mps2.noalias() += model_.da.col(0) * force_n;
+      floors->accel_mps2.noalias() += d_wind_ * w;
+    }
+    return;
+  }
+  // η̈ = p − 2ξω η̇ − ω² η with this period's inputs, in scratch (free between steps).
+  const Eigen::Index m = states_ / 2;
+  LoadModes(s, force_n, w);
+  const auto p = s.load.array();
+  auto qdd = s.scratch.head(m);
+  qdd.array() = p - damp_ * s.z.tail(m).array() - stiff_ * s.z.head(m).array();
+  s.accel_top_mps2 = top_.dot(qdd);
+  s.disp_top_m = top_.dot(s.z.head(m));
+  s.vel_top_mps = top_.dot(s.z.tail(m));
+  if (floors) {
+    floors->disp_m.noalias() = modes_.shapes * s.z.head(m);
+    floors->accel_mps2.noalias() = modes_.shapes * qdd;
   }
 }
 
@@ -77,13 +188,20 @@ Plant::PartialSteps Plant::MakePartialSteps(const model::Building& building, int
   if (levels < 0 || levels > 20) throw std::invalid_argument("Plant: levels must be in 0..20");
   PartialSteps steps;
   steps.levels = levels;
-  steps.pow2.reserve(static_cast<std::size_t>(levels) + 1);
   for (int b = 0; b <= levels; ++b) {
-    const model::DiscreteModel part =
-        model::DiscretizeZoh(building, model_.dt_s * static_cast<double>(1 << b) / (1 << levels));
+    const double h = dt_s_ * static_cast<double>(1 << b) / (1 << levels);
+    if (modal_) {
+      steps.modal.push_back(model::DiscretizeModal(modes_, h));
+      continue;
+    }
+    const model::DiscreteModel part = model::DiscretizeZoh(building, h);
     const Eigen::MatrixXd bw = part.bd.rightCols(n_);
-    steps.pow2.push_back(PartialStep{part.ad, part.bd.col(0),
-                                     wind_columns_ == 1 ? Eigen::MatrixXd(bw.rowwise().sum()) : bw});
+    Eigen::MatrixXd b_wind = bw;
+    if (wind_columns_ == 1) {
+      b_wind = floor_loads_.isOnes() ? Eigen::MatrixXd(bw.rowwise().sum())
+                                     : Eigen::MatrixXd(bw * floor_loads_);
+    }
+    steps.pow2.push_back(PartialStep{part.ad, part.bd.col(0), std::move(b_wind)});
   }
   return steps;
 }
@@ -93,11 +211,16 @@ void Plant::AdvancePartial(PlantState& s, const PartialSteps& steps, int units, 
   const Eigen::Map<const Eigen::VectorXd> w(wind_row, wind_columns_);
   for (int b = steps.levels; b >= 0 && units > 0; --b) {
     if ((units & (1 << b)) == 0) continue;
-    const PartialStep& step = steps.pow2[static_cast<std::size_t>(b)];
-    s.scratch.noalias() = step.ad * s.z;
-    s.scratch.noalias() += step.b_force * force_n;
-    s.scratch.noalias() += step.b_wind * w;
-    s.z.swap(s.scratch);
+    const auto i = static_cast<std::size_t>(b);
+    if (modal_) {
+      Integrate(s, steps.modal[i], force_n, w);
+    } else {
+      const PartialStep& step = steps.pow2[i];
+      s.scratch.noalias() = step.ad * s.z;
+      s.scratch.noalias() += step.b_force * force_n;
+      s.scratch.noalias() += step.b_wind * w;
+      s.z.swap(s.scratch);
+    }
     units -= 1 << b;
   }
 }

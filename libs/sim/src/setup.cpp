@@ -1,5 +1,6 @@
 #include "amdtdc/sim/setup.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -53,9 +54,12 @@ model::Building MakeBuilding(const config::Scenario& s) {
 wind::WindLoad MakeWind(const config::Scenario& s, int floors) {
   const config::WindConfig& w = s.wind;
   const auto ramp_steps = static_cast<std::int64_t>(std::llround(w.ramp_s / s.sim.dt_s));
-  if (w.source == config::WindConfig::Source::kKaimal) {
-    wind::WindLoad load = wind::GenerateKaimalLoad(w.kaimal, w.spectral, w.load, s.sim.dt_s,
-                                                   w.seed, floors, w.independent_floors);
+  if (w.source != config::WindConfig::Source::kCsv) {
+    wind::WindLoad load =
+        w.source == config::WindConfig::Source::kAcross
+            ? wind::GenerateAcrossLoad(w.across, w.spectral, s.sim.dt_s, w.seed, floors)
+            : wind::GenerateKaimalLoad(w.kaimal, w.spectral, w.load, s.sim.dt_s, w.seed,
+                                       floors, w.independent_floors);
     load.set_ramp_steps(ramp_steps);
     return load;
   }
@@ -69,6 +73,22 @@ wind::WindLoad MakeWind(const config::Scenario& s, int floors) {
                      ": shorten sim.duration_s or give a longer file");
   }
   return load;
+}
+
+EvaluationFloors Evaluation(const config::Scenario& s, int n) {
+  const config::CriteriaConfig& c = s.criteria;
+  EvaluationFloors e{c.accel_floors, c.upper_floors, c.reference_floor};
+  std::vector<int> all = e.accel;
+  all.insert(all.end(), e.upper.begin(), e.upper.end());
+  all.push_back(e.reference);
+  for (int f : all) {
+    if (f > n) {
+      throw InputError(Where(s.file.string(), 0) + "criteria: floor " + std::to_string(f) +
+                       " is above the top floor " + std::to_string(n) +
+                       ": give floor numbers in 1.." + std::to_string(n));
+    }
+  }
+  return e;
 }
 
 }  // namespace
@@ -95,9 +115,37 @@ void CheckStabilityBound(const config::GainConfig& gain, double bhat_per_kg,
                    "stability study");
 }
 
+std::vector<int> EvaluationFloors::Tracked(int n) const {
+  std::vector<int> all = accel;
+  all.insert(all.end(), upper.begin(), upper.end());
+  all.push_back(reference);
+  all.push_back(n);
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  return all;
+}
+
+Plant MakePlant(const SimSetup& setup, const ActuatorParams& actuator) {
+  const WindInput wind{setup.wind.columns(), setup.wind.profile()};
+  if (setup.modal) return Plant(*setup.modal, setup.dt_s, actuator, wind);
+  return Plant(setup.discrete, actuator, wind);
+}
+
 SimSetup BuildSetup(const config::Scenario& s, bool allow_unstable) {
   model::Building building = MakeBuilding(s);
   model::DiscreteModel discrete = model::DiscretizeZoh(building, s.sim.dt_s);
+  const int n = building.dofs();
+  std::optional<model::ModalModel> modal;
+  if (s.building.modes > 0) {
+    if (s.building.modes > building.dofs()) {
+      throw InputError(s.building.modes_location.Prefix() + "building.modes = " +
+                       std::to_string(s.building.modes) + ": the building has " +
+                       std::to_string(building.dofs()) + " modes: give 1.." +
+                       std::to_string(building.dofs()) + ", or remove the key for the full "
+                       "building");
+    }
+    modal = model::ReduceModes(building, s.building.modes);
+  }
   wind::WindLoad load = MakeWind(s, building.dofs());
   const double b_true = building.modes().b_r;
   control::TdcParams tdc{ResolveBhat(s.controller.gain, b_true, building.dofs()),
@@ -105,6 +153,7 @@ SimSetup BuildSetup(const config::Scenario& s, bool allow_unstable) {
   if (!allow_unstable) CheckStabilityBound(s.controller.gain, tdc.bhat_per_kg, b_true);
   return SimSetup{std::move(building),
                   std::move(discrete),
+                  std::move(modal),
                   std::move(load),
                   ActuatorParams{s.sim.actuation_delay_steps, s.actuator.force_limit_n},
                   tdc,
@@ -112,7 +161,8 @@ SimSetup BuildSetup(const config::Scenario& s, bool allow_unstable) {
                   s.sim.steps(),
                   s.sim.dt_s,
                   s.sim.divergence_factor,
-                  s.sim.output_every};
+                  s.sim.output_every,
+                  Evaluation(s, n)};
 }
 
 }  // namespace amdtdc::sim

@@ -25,7 +25,51 @@ RunMetrics MetricsAccumulator::Finish() const {
   return m;
 }
 
+const FloorStats* RunMetrics::Floor(int floor) const {
+  for (const FloorStats& f : floors) {
+    if (f.floor == floor) return &f;
+  }
+  return nullptr;
+}
+
 namespace {
+
+// Running sums of the tracked floors' responses.
+class FloorAccumulator {
+ public:
+  FloorAccumulator(std::vector<int> floors) : floors_(std::move(floors)) {
+    stats_.resize(floors_.size());
+    sum_a2_.assign(floors_.size(), 0.0);
+    sum_x2_.assign(floors_.size(), 0.0);
+  }
+  void Add(const FloorResponse& r) {
+    for (std::size_t i = 0; i < floors_.size(); ++i) {
+      const auto row = static_cast<Eigen::Index>(floors_[i] - 1);
+      const double a = r.accel_mps2[row], x = r.disp_m[row];
+      sum_a2_[i] += a * a;
+      sum_x2_[i] += x * x;
+      stats_[i].peak_accel_mps2 = std::max(stats_[i].peak_accel_mps2, std::abs(a));
+      stats_[i].peak_disp_m = std::max(stats_[i].peak_disp_m, std::abs(x));
+    }
+    ++count_;
+  }
+  std::vector<FloorStats> Finish() const {
+    std::vector<FloorStats> out = stats_;
+    const double n = count_ > 0 ? static_cast<double>(count_) : 1.0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      out[i].floor = floors_[i];
+      out[i].rms_accel_mps2 = std::sqrt(sum_a2_[i] / n);
+      out[i].rms_disp_m = std::sqrt(sum_x2_[i] / n);
+    }
+    return out;
+  }
+
+ private:
+  std::vector<int> floors_;
+  std::vector<FloorStats> stats_;
+  std::vector<double> sum_a2_, sum_x2_;
+  std::int64_t count_ = 0;
+};
 
 void Reserve(Recording::Channel& c, std::int64_t steps, int every, int n) {
   const auto rows = static_cast<std::size_t>(steps / every + 1);
@@ -38,27 +82,31 @@ void Reserve(Recording::Channel& c, std::int64_t steps, int every, int n) {
   c.top_accel_full_mps2.reserve(static_cast<std::size_t>(steps));
 }
 
-void Record(Recording::Channel& c, const PlantState& s, const PlantOutput& o, double command,
-            const Eigen::VectorXd& floor_accel, int n) {
+void Record(Recording::Channel& c, const PlantOutput& o, double command,
+            const FloorResponse& floors, int n) {
   c.top_accel_mps2.push_back(o.accel_mps2);
   c.top_disp_m.push_back(o.disp_m);
   c.force_command_n.push_back(command);
   c.force_applied_n.push_back(o.applied_force_n);
-  for (int i = 0; i < n; ++i) c.floor_disp_m.push_back(s.z[i]);
-  for (int i = 0; i < n; ++i) c.floor_accel_mps2.push_back(floor_accel[i]);
+  for (int i = 0; i < n; ++i) c.floor_disp_m.push_back(floors.disp_m[i]);
+  for (int i = 0; i < n; ++i) c.floor_accel_mps2.push_back(floors.accel_mps2[i]);
 }
 
 /// The loop shared by controlled and uncontrolled runs: sample k → command k → step.
 template <typename CommandFn>
 RunMetrics Run(const SimSetup& setup, const DivergenceLimits* limits, Recording::Channel* rec,
                int every, CommandFn&& command_for) {
-  const Plant plant(setup.discrete, setup.actuator, setup.wind.columns());
+  const Plant plant = MakePlant(setup);
   const int n = plant.dofs();
   PlantState s = plant.InitialState();
-  Eigen::VectorXd floor_accel = Eigen::VectorXd::Zero(n);
+  FloorResponse floors = plant.MakeFloorResponse();
   std::vector<double> ramped(static_cast<std::size_t>(setup.wind.columns()));
   if (rec) Reserve(*rec, setup.steps, every, n);
   MetricsAccumulator acc;
+  const bool evaluate = setup.evaluation.enabled();
+  FloorAccumulator floor_acc(evaluate ? setup.evaluation.Tracked(n) : std::vector<int>{});
+  // Sample k's floors (t_k⁻, like the top-floor sample) come from step k − 1.
+  FloorResponse sample_floors = plant.MakeFloorResponse();
   RunMetrics stop;
   for (std::int64_t k = 0; k < setup.steps; ++k) {
     const PlantOutput out = plant.Output(s);
@@ -75,18 +123,21 @@ RunMetrics Run(const SimSetup& setup, const DivergenceLimits* limits, Recording:
     }
     const double command = command_for(out);
     acc.Add(out.accel_mps2, out.disp_m, out.applied_force_n);
+    if (evaluate) floor_acc.Add(sample_floors);
     if (rec) {
       rec->top_accel_full_mps2.push_back(out.accel_mps2);
-      if (k % every == 0) Record(*rec, s, out, command, floor_accel, n);
+      if (k % every == 0) Record(*rec, out, command, evaluate ? sample_floors : floors, n);
     }
     const bool want_floors = rec && (k + 1) % every == 0;
-    plant.Step(s, command, setup.wind.RampedRow(k, ramped.data()), want_floors ? &floor_accel : nullptr);
+    plant.Step(s, command, setup.wind.RampedRow(k, ramped.data()),
+               evaluate ? &sample_floors : want_floors ? &floors : nullptr);
   }
   RunMetrics m = acc.Finish();
   m.stable = stop.stable;
   m.stopped_at_s = stop.stopped_at_s;
   m.stop_reason = stop.stop_reason;
   m.rejected_commands = s.rejected_commands;
+  m.floors = floor_acc.Finish();
   return m;
 }
 
@@ -127,6 +178,46 @@ PairResult RunPair(const SimSetup& setup, Recording* rec) {
                                DivergenceLimits::From(r.uncontrolled, setup.divergence_factor),
                                rec ? &rec->controlled : nullptr, every);
   return r;
+}
+
+}  // namespace amdtdc::sim
+
+namespace amdtdc::sim {
+
+Criteria EvaluateCriteria(const EvaluationFloors& floors, int n, const RunMetrics& controlled,
+                          const RunMetrics& uncontrolled) {
+  Criteria c;
+  if (!floors.enabled()) return c;
+  const auto stats = [](const RunMetrics& m, int floor) {
+    const FloorStats* f = m.Floor(floor);
+    return f ? *f : FloorStats{};
+  };
+  const FloorStats ref = stats(uncontrolled, floors.reference);
+  const FloorStats top = stats(uncontrolled, n);
+  std::vector<int> accel_disp = floors.accel, upper_disp = floors.upper;
+  accel_disp.push_back(n);
+  upper_disp.push_back(n);
+  for (int i : floors.accel) {
+    const FloorStats f = stats(controlled, i);
+    c.j1 = std::max(c.j1, f.rms_accel_mps2 / ref.rms_accel_mps2);
+    c.j7 = std::max(c.j7, f.peak_accel_mps2 / ref.peak_accel_mps2);
+  }
+  for (int i : accel_disp) {
+    const FloorStats f = stats(controlled, i);
+    c.j3 = std::max(c.j3, f.rms_disp_m / top.rms_disp_m);
+    c.j9 = std::max(c.j9, f.peak_disp_m / top.peak_disp_m);
+  }
+  for (int i : floors.upper) {
+    const FloorStats f = stats(controlled, i), o = stats(uncontrolled, i);
+    c.j2 += f.rms_accel_mps2 / o.rms_accel_mps2 / static_cast<double>(floors.upper.size());
+    c.j8 += f.peak_accel_mps2 / o.peak_accel_mps2 / static_cast<double>(floors.upper.size());
+  }
+  for (int i : upper_disp) {
+    const FloorStats f = stats(controlled, i), o = stats(uncontrolled, i);
+    c.j4 += f.rms_disp_m / o.rms_disp_m / static_cast<double>(upper_disp.size());
+    c.j10 += f.peak_disp_m / o.peak_disp_m / static_cast<double>(upper_disp.size());
+  }
+  return c;
 }
 
 }  // namespace amdtdc::sim

@@ -129,3 +129,86 @@ TEST(Plant, APartOfAnyLengthEqualsItsOwnExponential) {
 
 }  // namespace
 }  // namespace amdtdc::sim
+
+namespace amdtdc::sim {
+namespace {
+
+// A graded 12-storey shear building for the modal form.
+model::Building Graded12() {
+  std::vector<double> m(12, 2.0e4), k(12);
+  for (int i = 0; i < 12; ++i) k[static_cast<std::size_t>(i)] = 4.0e7 - 1.5e6 * i;
+  model::DampingSpec d;
+  d.modal_ratios.assign(12, 0.02);
+  return model::Building::Shear(m, k, d);
+}
+
+// Drives both plants with the same commands and wind and returns the largest relative gap of
+// the top-floor outputs and of every floor's response.
+double ModalAgainstDense(const WindInput& wind) {
+  const model::Building b = Graded12();
+  const Plant dense(model::DiscretizeZoh(b, 1e-3), ActuatorParams{}, wind);
+  const Plant modal(model::ReduceModes(b, 12), 1e-3, ActuatorParams{}, wind);
+  PlantState sd = dense.InitialState(), sm = modal.InitialState();
+  FloorResponse fd = dense.MakeFloorResponse(), fm = modal.MakeFloorResponse();
+  std::vector<double> row(static_cast<std::size_t>(wind.columns));
+  double gap = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    for (std::size_t c = 0; c < row.size(); ++c) row[c] = 2e3 * std::sin(0.004 * k + 0.3 * c);
+    const double f = 5e3 * std::cos(0.011 * k);
+    dense.Step(sd, f, row.data(), &fd);
+    modal.Step(sm, f, row.data(), &fm);
+    const PlantOutput a = dense.Output(sd), o = modal.Output(sm);
+    gap = std::max({gap, std::abs(a.disp_m - o.disp_m) / 1e-3,
+                    std::abs(a.vel_mps - o.vel_mps) / 1e-3,
+                    std::abs(a.accel_mps2 - o.accel_mps2) / 1e-2,
+                    (fd.disp_m - fm.disp_m).norm() / 1e-3,
+                    (fd.accel_mps2 - fm.accel_mps2).norm() / 1e-2});
+  }
+  // Scales: the responses are of order 1 mm, 1 cm/s²; a relative error ~1e-9 of them.
+  return gap;
+}
+
+TEST(ModalPlant, AllModesMatchTheDenseFormForEveryWindInput) {
+  EXPECT_LT(ModalAgainstDense(WindInput{1, {}}), 1e-8);
+  EXPECT_LT(ModalAgainstDense(WindInput{12, {}}), 1e-8);
+  std::vector<double> profile(12);
+  for (int i = 0; i < 12; ++i) profile[static_cast<std::size_t>(i)] = std::pow((i + 1) / 12.0, 0.3);
+  EXPECT_LT(ModalAgainstDense(WindInput{1, profile}), 1e-8);
+}
+
+TEST(ModalPlant, PartialStepsComposeToTheFullStep) {
+  const model::Building b = Graded12();
+  const Plant plant(model::ReduceModes(b, 4), 1e-3, ActuatorParams{}, WindInput{1, {}});
+  const Plant::PartialSteps parts = plant.MakePartialSteps(b, 10);
+  ASSERT_EQ(parts.modal.size(), 11u);
+  EXPECT_TRUE(parts.pow2.empty());
+  PlantState whole = plant.InitialState(), split = plant.InitialState();
+  const double wind = 1500.0;
+  for (int k = 0; k < 500; ++k) {
+    plant.Step(whole, 2e3, &wind);
+    plant.AdvancePartial(split, parts, 333, 2e3, &wind);
+    plant.AdvancePartial(split, parts, 1024 - 333, 2e3, &wind);
+    plant.CompleteSample(split, 2e3, &wind);
+  }
+  EXPECT_LE((whole.z - split.z).norm(), 1e-12 * whole.z.norm());
+  EXPECT_NEAR(plant.Output(whole).accel_mps2, plant.Output(split).accel_mps2,
+              1e-10 * std::abs(plant.Output(whole).accel_mps2));
+}
+
+TEST(ModalPlant, AReducedPlantHoldsTheStaticTopResponseAndTheInputGain) {
+  const model::Building b = Graded12();
+  const Plant plant(model::ReduceModes(b, 3), 1e-3, ActuatorParams{}, WindInput{1, {}});
+  PlantState s = plant.InitialState();
+  const double wind = 0.0;
+  // The first sample after a force step jumps by b_r times the step (the full gain).
+  plant.Step(s, 0.0, &wind);
+  plant.Step(s, 1e4, &wind);
+  EXPECT_NEAR(plant.Output(s).accel_mps2, 1e4 * b.modes().b_r, 2e-3 * 1e4 * b.modes().b_r);
+  // Held long enough the top settles at the full building's static deflection.
+  for (int k = 0; k < 400000; ++k) plant.Step(s, 1e4, &wind);
+  const double exact = 1e4 * b.stiffness().inverse()(11, 11);
+  EXPECT_NEAR(plant.Output(s).disp_m, exact, 1e-6 * exact);
+}
+
+}  // namespace
+}  // namespace amdtdc::sim

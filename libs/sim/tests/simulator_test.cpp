@@ -164,3 +164,42 @@ TEST(BuildSetup, AssumedTopMassGivesEquation27Gain) {
 
 }  // namespace
 }  // namespace amdtdc::sim
+
+namespace amdtdc::sim {
+namespace {
+
+TEST(ModalSetup, AllModesOfThePresetGiveTheDenseResultsToRounding) {
+  SimSetup dense = Preset({{"sim.duration_s", "60"}});
+  SimSetup modal = Preset({{"sim.duration_s", "60"}, {"building.modes", "5"}});
+  ASSERT_FALSE(dense.modal.has_value());
+  ASSERT_TRUE(modal.modal.has_value());
+  EXPECT_FALSE(modal.modal->residual);
+  const PairResult a = RunPair(dense, nullptr);
+  const PairResult b = RunPair(modal, nullptr);
+  EXPECT_NEAR(b.controlled.peak_top_accel_mps2, a.controlled.peak_top_accel_mps2,
+              1e-9 * a.controlled.peak_top_accel_mps2);
+  EXPECT_NEAR(b.controlled.rms_top_accel_mps2, a.controlled.rms_top_accel_mps2,
+              1e-9 * a.controlled.rms_top_accel_mps2);
+  EXPECT_NEAR(b.uncontrolled.peak_top_disp_m, a.uncontrolled.peak_top_disp_m,
+              1e-9 * a.uncontrolled.peak_top_disp_m);
+}
+
+TEST(ModalSetup, RefusesMoreModesThanTheBuildingHas) {
+  for (const char* bad : {"6", "0", "2.5"}) {
+    try {
+      Preset({{"building.modes", bad}});
+      FAIL() << bad;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::string("building.modes = ") + bad), std::string::npos) << what;
+    }
+  }
+  try {
+    Preset({{"building.modes", "6"}});
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1..5"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace amdtdc::sim

@@ -92,6 +92,16 @@ WindLoad::WindLoad(std::vector<double> values, int columns, bool periodic, doubl
   rows_ = static_cast<std::int64_t>(values_.size() / static_cast<std::size_t>(columns));
 }
 
+WindLoad::WindLoad(std::vector<double> values, std::vector<double> profile, bool periodic,
+                   double dt_s)
+    : WindLoad(std::move(values), 1, periodic, dt_s) {
+  if (profile.empty()) throw std::invalid_argument("WindLoad: empty profile");
+  for (double p : profile) {
+    if (!std::isfinite(p)) throw std::invalid_argument("WindLoad: non-finite profile value");
+  }
+  profile_ = std::move(profile);
+}
+
 double WindLoad::RampScale(std::int64_t k) const {
   return 0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(ramp_steps_)));
 }
@@ -165,6 +175,12 @@ WindLoad ReadWindCsv(const std::filesystem::path& path, int floors, double dt_s)
 void WriteWindCsv(const std::filesystem::path& path, const WindLoad& load, std::int64_t steps,
                   int floors) {
   if (floors < 1) throw std::invalid_argument("WriteWindCsv: floors < 1");
+  const std::vector<double>& profile = load.profile();
+  if (!profile.empty() && profile.size() != static_cast<std::size_t>(floors)) {
+    throw std::invalid_argument("WriteWindCsv: load has a profile of " +
+                                std::to_string(profile.size()) + " floors for " +
+                                std::to_string(floors) + " floors");
+  }
   if (load.columns() != 1 && load.columns() != floors) {
     throw std::invalid_argument("WriteWindCsv: load has " + std::to_string(load.columns()) +
                                 " columns for " + std::to_string(floors) + " floors");
@@ -188,7 +204,9 @@ void WriteWindCsv(const std::filesystem::path& path, const WindLoad& load, std::
     row[0] = static_cast<double>(k) * load.dt_s();
     const double* forces = load.RampedRow(k, ramped.data());
     for (int f = 0; f < floors; ++f) {
-      row[static_cast<std::size_t>(f) + 1] = forces[load.columns() == 1 ? 0 : f];
+      const auto i = static_cast<std::size_t>(f);
+      const double value = forces[load.columns() == 1 ? 0 : f];
+      row[i + 1] = profile.empty() ? value : profile[i] * value;
     }
     writer.Row(row);
   }

@@ -135,6 +135,26 @@ TEST(WindLoad, NonPeriodicLoadCoversOnlyItsRows) {
   EXPECT_EQ(periodic.At(7, 4), 2.0);  // one column: the same load on every floor
 }
 
+TEST(WindLoad, WithoutAProfileTheColumnsAreTheFloorsForces) {
+  EXPECT_TRUE(PaperLoad(3, false).profile().empty());
+  EXPECT_TRUE(WindLoad({1.0, 2.0}, 2, false, kDt).profile().empty());
+}
+
+TEST(WindLoad, AtScalesTheSingleHistoryByTheFloorsProfile) {
+  const std::vector<double> profile{0.25, 0.5, 1.0};
+  const WindLoad load({2.0, -4.0, 8.0}, profile, true, kDt);
+  EXPECT_EQ(load.columns(), 1);
+  EXPECT_EQ(load.rows(), 3);
+  EXPECT_EQ(load.profile(), profile);
+  EXPECT_EQ(load.Row(1)[0], -4.0);  // the rows stay g(t)
+  EXPECT_EQ(load.At(1, 0), -1.0);
+  EXPECT_EQ(load.At(1, 1), -2.0);
+  EXPECT_EQ(load.At(1, 2), -4.0);
+  EXPECT_EQ(load.At(5, 2), 8.0);  // periodic, as without a profile
+  EXPECT_THROW(WindLoad({1.0}, std::vector<double>{}, true, kDt), std::invalid_argument);
+  EXPECT_THROW(WindLoad({1.0}, std::vector<double>{1.0, std::nan("")}, true, kDt), std::invalid_argument);
+}
+
 TEST(ReadWindCsv, AcceptsOneColumnForEveryFloor) {
   const auto path = WriteTemp("one.csv", "t_s,f_n\n0,1.5\n0.001,-2\n0.002,3\n");
   const WindLoad load = ReadWindCsv(path, kFloors, kDt);
@@ -260,6 +280,28 @@ TEST(WriteWindCsv, RoundTripsThroughReadWindCsv) {
   const WindLoad shared_back = ReadWindCsv(path, kFloors, kDt);
   EXPECT_EQ(shared_back.columns(), kFloors);
   EXPECT_EQ(shared_back.At(9, 4), shared_back.At(9, 0));
+  std::filesystem::remove(path);
+}
+
+TEST(WriteWindCsv, WritesAProfiledLoadAsOneColumnPerFloorWithTheRamp) {
+  const std::vector<double> profile{0.5, 0.75, 1.0};
+  WindLoad load({4.0, 8.0, -2.0, 6.0}, profile, true, kDt);
+  load.set_ramp_steps(2);
+  const auto path = TempPath("profiled.csv");
+  WriteWindCsv(path, load, 6, 3);
+  const WindLoad back = ReadWindCsv(path, 3, kDt);
+  ASSERT_EQ(back.columns(), 3);
+  ASSERT_EQ(back.rows(), 6);
+  EXPECT_TRUE(back.profile().empty());
+  for (std::int64_t k = 0; k < 6; ++k) {
+    const double ramp = k == 0 ? 0.0 : k == 1 ? 0.5 : 1.0;  // ½(1 − cos(πk/2))
+    for (int f = 0; f < 3; ++f) {
+      const double expected = ramp * load.At(k, f);
+      EXPECT_NEAR(back.At(k, f), expected, 1e-12 * std::abs(expected))
+          << "k = " << k << " floor " << f;
+    }
+  }
+  EXPECT_THROW(WriteWindCsv(path, load, 6, 4), std::invalid_argument);
   std::filesystem::remove(path);
 }
 

@@ -8,6 +8,7 @@
 
 #include "amdtdc/control/tdc.hpp"
 #include "amdtdc/model/building.hpp"
+#include "amdtdc/wind/across.hpp"
 #include "amdtdc/wind/load.hpp"
 
 namespace amdtdc::config {
@@ -26,19 +27,30 @@ struct BuildingConfig {
   std::filesystem::path mass_matrix_csv;       ///< resolved against the scenario's folder
   std::filesystem::path stiffness_matrix_csv;  ///< resolved against the scenario's folder
   model::DampingSpec damping;
+  /// `building.modes`: the plant keeps this many lowest modes (with a residual for the rest,
+  /// see model::ModalModel); 0 (the key absent) steps the full building's dense form.
+  int modes = 0;
+  Location modes_location;
   bool is_shear() const { return mass_matrix_csv.empty(); }
 };
 
+/// `wind.source` selects which of the parameter sets below is read from the keys; the others
+/// keep their defaults and are unused. The keys shared by the generated sources
+/// (wind.mean_speed_mps, wind.height_m, wind.air_density_kg_m3, wind.period_s,
+/// wind.n_frequencies) fill `kaimal`/`load`/`spectral` for kaimal and `across`/`spectral`
+/// for across, each with its own defaults.
 struct WindConfig {
-  enum class Source { kKaimal, kCsv };
+  enum class Source { kKaimal, kCsv, kAcross };
   Source source = Source::kKaimal;
   std::filesystem::path csv;  ///< resolved against the scenario's folder
   Location csv_location;
   std::uint64_t seed = 1;
-  bool independent_floors = false;  ///< `wind.floors: same | independent`
+  bool independent_floors = false;  ///< `wind.floors: same | independent` (kaimal only)
   wind::KaimalParams kaimal;
+  /// The synthesis: SpectralParams{} for kaimal, wind::AcrossSpectralDefaults() for across.
   wind::SpectralParams spectral;
   wind::LoadParams load;
+  wind::AcrossParams across;  ///< `wind.source: across`
   /// Raised-cosine onset of the load, s; default 10 for generated wind, 0 for a CSV load.
   double ramp_s = 10.0;
 };
@@ -94,6 +106,14 @@ struct SimConfig {
   std::int64_t steps() const;
 };
 
+/// `criteria`: floors for the benchmark-style evaluation criteria J1–J4, J7–J10 (1-based
+/// floor numbers). Off unless `criteria.reference_floor` is given.
+struct CriteriaConfig {
+  std::vector<int> accel_floors;  ///< J1, J7: the maximum over these floors
+  std::vector<int> upper_floors;  ///< J2, J8: the mean over these floors
+  int reference_floor = 0;        ///< J1, J7 divide by its uncontrolled response
+};
+
 /// A validated scenario. Every value has been range-checked; cross-field checks that need the
 /// building (b̂ against b/2) happen where the building is built.
 struct Scenario {
@@ -104,6 +124,7 @@ struct Scenario {
   ActuatorConfig actuator;
   SafetyConfig safety;
   SimConfig sim;
+  CriteriaConfig criteria;
   std::string Describe() const;  ///< effective configuration, YAML, for logs and summaries
 };
 

@@ -103,9 +103,9 @@ class PlantLoop {
   CommandResult OnCommand(const safety::GuardCommand& c, std::int64_t t_rx_ns);
 
   /// Ends the current period at now_ns: integrates its rest, runs the watchdog and the checks,
-  /// takes the acceleration sample and advances k. floor_accel, if given, receives every
-  /// floor's acceleration at the end of the period.
-  PeriodReport End(std::int64_t now_ns, Eigen::VectorXd* floor_accel = nullptr);
+  /// takes the acceleration sample and advances k. floors, if given, receives every floor's
+  /// displacement and acceleration at the end of the period.
+  PeriodReport End(std::int64_t now_ns, sim::FloorResponse* floors = nullptr);
 
   /// The run is over: the samples still unanswered count as lost.
   void Finish();

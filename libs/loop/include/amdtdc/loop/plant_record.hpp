@@ -25,6 +25,7 @@ enum class PlantColumn : std::size_t {
   kActuatorMode,   ///< actuator_mode: the guard's mode at the end of period k
   kCommandValid,   ///< command_valid: a valid command arrived in period k
   kCommandSource,  ///< command_source: of the last command applied in period k, −1 none
+  kWall,           ///< wall_s: host clock when period k was recorded, since the loop began [s]
   kCount,
 };
 
@@ -32,7 +33,7 @@ inline constexpr std::array<const char*, static_cast<std::size_t>(PlantColumn::k
     kPlantColumnNames = {"k",           "t_s",           "top_accel_mps2", "top_disp_m",
                          "top_vel_mps", "force_applied_n", "force_command_n", "latency_us",
                          "wind_top_n",  "sensor_us",     "controller_us",  "actuator_mode",
-                         "command_valid", "command_source"};
+                         "command_valid", "command_source", "wall_s"};
 
 /// The header line of plant.csv, with its newline.
 std::string PlantCsvHeader();

@@ -7,6 +7,7 @@
 
 #include "amdtdc/control/tdc.hpp"
 #include "amdtdc/model/discretize.hpp"
+#include "amdtdc/model/modal.hpp"
 
 namespace amdtdc::sim {
 
@@ -31,12 +32,16 @@ struct PlantOutput {
   double applied_force_n = 0.0;
 };
 
-/// The plant's mutable state: building state z = [x; ẋ] at t_k and the actuator pipeline.
-/// Sized by Plant::InitialState(); stepping it allocates nothing.
+/// The plant's mutable state: the building's state at t_k (dense: z = [x; ẋ]; modal:
+/// z = [η; η̇], see Plant) and the actuator pipeline. Sized by Plant::InitialState(); stepping
+/// it allocates nothing.
 struct PlantState {
   std::int64_t k = 0;
   Eigen::VectorXd z;
   Eigen::VectorXd scratch;
+  Eigen::VectorXd load;  ///< modal: the generalised forces of the period
+  double disp_top_m = 0.0;
+  double vel_top_mps = 0.0;
   double accel_top_mps2 = 0.0;
   double applied_force_n = 0.0;
   std::vector<double> pipeline;  ///< commands not yet acting, ring buffer of delay_steps
@@ -44,72 +49,125 @@ struct PlantState {
   std::int64_t rejected_commands = 0;  ///< non-finite commands replaced by zero force
 };
 
+/// Every floor's displacement and acceleration at one sample, bottom floor first.
+struct FloorResponse {
+  Eigen::VectorXd disp_m;
+  Eigen::VectorXd accel_mps2;
+};
+
+/// How a wind row loads the floors: `columns` values per step; with one column, the same
+/// force on every floor (profile empty) or floor i gets profile[i] times it; else one column
+/// per floor.
+struct WindInput {
+  int columns = 1;
+  std::vector<double> profile;
+};
+
 /// Building + actuator, stepped exactly (ZOH) at the control period. Immutable; the state is
 /// a separate value, so one Plant serves any number of runs and threads.
+///
+/// Two forms of the same physics. Dense: the full building's 2n states, z = [x; ẋ], stepped
+/// by its 2n × 2n transition (the paper's reproduction uses this form). Modal: each
+/// coordinate of a model::ModalModel (all n modes, or the r lowest plus a residual) stepped as
+/// its own 2 × 2 oscillator, z = [η; η̇], floors x = Ψ η: a step costs O(m) plus the wind's
+/// projection, whatever the building's size.
 class Plant {
  public:
-  /// wind_columns: 1 (the same load on every floor) or n (one per floor).
+  /// Dense form. wind_columns: 1 (the same load on every floor) or n (one per floor).
   Plant(const model::DiscreteModel& model, const ActuatorParams& actuator, int wind_columns);
+  Plant(const model::DiscreteModel& model, const ActuatorParams& actuator,
+        const WindInput& wind);
+  /// Modal form at period dt_s.
+  Plant(const model::ModalModel& modal, double dt_s, const ActuatorParams& actuator,
+        const WindInput& wind);
 
   PlantState InitialState() const;
 
   /// Advances from t_k to t_{k+1}: the command for sample k enters the actuator pipeline, the
   /// force leaving it (clamped to the limit; a non-finite one is rejected and counted, zero
-  /// force acts instead) and the wind row of step k act over the period. If floor_accel is
-  /// given, it receives every floor's acceleration at t_{k+1}⁻.
+  /// force acts instead) and the wind row of step k act over the period. If floors is given,
+  /// it receives every floor's displacement and acceleration at t_{k+1}⁻.
   void Step(PlantState& s, double command_n, const double* wind_row,
-            Eigen::VectorXd* floor_accel = nullptr) const;
+            FloorResponse* floors = nullptr) const;
 
   /// Realtime pacing, where a command takes effect when it arrives: exact ZOH over any whole
   /// number of units of dt / 2^levels, composed from levels + 1 steps of 2^b units (b = 0 ..
   /// levels): holding the inputs, the ZOH transitions compose exactly (e^{A(t₁+t₂)} =
   /// e^{At₁}e^{At₂}). So memory and start-up are levels + 1 matrix exponentials whatever the
-  /// resolution, and a part of u units costs at most popcount(u) ≤ levels + 1 updates.
+  /// resolution (modal: levels + 1 sets of 2 × 2 steps), and a part of u units costs at most
+  /// popcount(u) ≤ levels + 1 updates.
   struct PartialStep {
     Eigen::MatrixXd ad;
     Eigen::VectorXd b_force;
     Eigen::MatrixXd b_wind;
   };
   struct PartialSteps {
-    int levels = 0;                    ///< a unit is dt / 2^levels
-    std::vector<PartialStep> pow2;     ///< pow2[b]: the ZOH step over 2^b units
+    int levels = 0;                       ///< a unit is dt / 2^levels
+    std::vector<PartialStep> pow2;        ///< dense: pow2[b] is the ZOH step over 2^b units
+    std::vector<model::ModalStep> modal;  ///< modal: the same, per coordinate
     int units() const { return 1 << levels; }  ///< units in a period
+    std::size_t bytes() const;                 ///< memory of the matrices held
   };
-  /// Builds the partial steps of this plant's building (levels in 0..20, e.g. 10: units of
-  /// 0.98 µs at 1 ms). `building` must be the one `model` was discretised from.
+  /// Builds the partial steps (levels in 0..20, e.g. 10: units of 0.98 µs at 1 ms). The dense
+  /// form needs the building `model` was discretised from; the modal form ignores it.
   PartialSteps MakePartialSteps(const model::Building& building, int levels) const;
 
   /// Integrates `units` units of the period (0 ≤ units ≤ steps.units()) with `force_n`
   /// (already limited) and the wind row held.
   void AdvancePartial(PlantState& s, const PartialSteps& steps, int units, double force_n,
                       const double* wind_row) const;
-  /// Ends the period after AdvancePartial calls that covered it: takes the acceleration sample
-  /// with `force_n` acting, records it as the applied force, and advances k.
+  /// Ends the period after AdvancePartial calls that covered it: takes the samples with
+  /// `force_n` acting, records it as the applied force, and advances k.
   void CompleteSample(PlantState& s, double force_n, const double* wind_row,
-                      Eigen::VectorXd* floor_accel = nullptr) const;
+                      FloorResponse* floors = nullptr) const;
   /// The force the actuator applies for a command: clamped to the limit; a non-finite command
   /// is rejected (counted in s.rejected_commands) and zero force acts instead.
   double Limit(PlantState& s, double command_n) const;
 
   PlantOutput Output(const PlantState& s) const {
-    return PlantOutput{s.k, s.z[n_ - 1], s.z[2 * n_ - 1], s.accel_top_mps2, s.applied_force_n};
+    return PlantOutput{s.k, s.disp_top_m, s.vel_top_mps, s.accel_top_mps2, s.applied_force_n};
   }
+  /// A FloorResponse sized for this plant.
+  FloorResponse MakeFloorResponse() const;
 
+  /// Memory of the matrices this plant holds (its model, inputs and outputs), bytes.
+  std::size_t bytes() const;
+
+  bool modal() const { return modal_; }
   int dofs() const { return n_; }
-  const model::DiscreteModel& model() const { return model_; }
+  int states() const { return states_; }  ///< size of PlantState::z
+  double dt_s() const { return dt_s_; }
   const ActuatorParams& actuator() const { return actuator_; }
 
  private:
-  model::DiscreteModel model_;
+  void SetWind(const WindInput& wind);
+  /// Modal: the generalised forces of the period into s.load.
+  void LoadModes(PlantState& s, double force_n, const Eigen::Map<const Eigen::VectorXd>& w) const;
+  void Integrate(PlantState& s, const model::ModalStep& step, double force_n,
+                 const Eigen::Map<const Eigen::VectorXd>& w) const;
+
+  bool modal_ = false;
+  double dt_s_ = 0.0;
   ActuatorParams actuator_;
-  int n_;
-  int wind_columns_;
+  int n_ = 0;
+  int states_ = 0;
+  int wind_columns_ = 1;
+  Eigen::MatrixXd floor_loads_;  ///< n × wind_columns: floor forces per wind column
+  // Dense form.
+  model::DiscreteModel model_;
   Eigen::VectorXd b_force_;   ///< Bd column of the control force
-  Eigen::MatrixXd b_wind_;    ///< Bd wind columns (2n × n), or their row sum (2n × 1)
+  Eigen::MatrixXd b_wind_;    ///< Bd wind columns mapped through floor_loads_
   Eigen::RowVectorXd c_top_;  ///< top-floor acceleration row of Ca
-  double d_top_force_;        ///< top-floor feedthrough of the control force
+  double d_top_force_ = 0.0;  ///< top-floor feedthrough of the control force
   Eigen::RowVectorXd d_top_wind_;
   Eigen::MatrixXd d_wind_;    ///< all-floor wind feedthrough, matched to wind_columns
+  // Modal form.
+  model::ModalModel modes_;
+  model::ModalStep step_;     ///< one period
+  Eigen::ArrayXd g_force_;    ///< ψ_j(n): generalised force per newton at the top
+  Eigen::MatrixXd g_wind_;    ///< m × wind_columns: Ψᵀ floor_loads_
+  Eigen::ArrayXd damp_, stiff_;  ///< 2ξ_jω_j, ω_j²
+  Eigen::RowVectorXd top_;    ///< ψ_j(n), the top floor's row of Ψ
 };
 
 /// The sensor of the offline simulator: passes the plant outputs through unchanged.

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 #include "amdtdc/config/scenario.hpp"
 #include "amdtdc/control/tdc.hpp"
@@ -11,11 +13,25 @@
 
 namespace amdtdc::sim {
 
+/// Floors a run keeps response statistics of, for the benchmark-style criteria (Criteria in
+/// simulator.hpp); 1-based floor numbers. Off when reference is 0.
+struct EvaluationFloors {
+  std::vector<int> accel;  ///< J1, J7: the maximum over these
+  std::vector<int> upper;  ///< J2, J8: the mean over these
+  int reference = 0;       ///< J1, J7 divide by this floor's uncontrolled response
+  bool enabled() const { return reference > 0; }
+  /// accel ∪ upper ∪ {reference, n}, sorted.
+  std::vector<int> Tracked(int n) const;
+};
+
 /// Everything a run needs, built once from a scenario and shared read-only by every run and
 /// thread (controlled, uncontrolled twin, sweep points).
 struct SimSetup {
   model::Building building;
-  model::DiscreteModel discrete;
+  model::DiscreteModel discrete;  ///< the full building at dt (dense form)
+  /// The modal form when `building.modes` is set (the r lowest modes and a residual, or all
+  /// n): the plant steps it instead of `discrete`.
+  std::optional<model::ModalModel> modal;
   wind::WindLoad wind;
   ActuatorParams actuator;
   control::TdcParams tdc;  ///< with b̂ resolved
@@ -24,12 +40,18 @@ struct SimSetup {
   double dt_s = 0.0;
   double divergence_factor = 100.0;
   int output_every = 10;
+  EvaluationFloors evaluation;
 };
 
 /// Builds the building (shear or from matrix CSV files), discretises it, generates or reads
 /// the wind, resolves b̂. Throws InputError with file, line and key on anything wrong. b̂ ≤ b/2
 /// is refused with the bound printed unless allow_unstable.
 SimSetup BuildSetup(const config::Scenario& scenario, bool allow_unstable);
+
+/// The plant of a setup: modal when the setup has a modal model, else dense; the wind input
+/// from the setup's wind load.
+Plant MakePlant(const SimSetup& setup, const ActuatorParams& actuator);
+inline Plant MakePlant(const SimSetup& setup) { return MakePlant(setup, setup.actuator); }
 
 /// b̂ from the gain configuration: bhat, bhat_over_b × b_r, or n / assumed_top_mass (Eq. 27).
 double ResolveBhat(const config::GainConfig& gain, double b_true_per_kg, int floors);

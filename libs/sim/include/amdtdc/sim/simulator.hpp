@@ -8,6 +8,15 @@
 
 namespace amdtdc::sim {
 
+/// RMS and peak response of one floor over a run.
+struct FloorStats {
+  int floor = 0;  ///< 1-based, bottom floor 1
+  double rms_accel_mps2 = 0.0;
+  double peak_accel_mps2 = 0.0;
+  double rms_disp_m = 0.0;
+  double peak_disp_m = 0.0;
+};
+
 /// Peak and RMS figures of one run (over the steps actually run).
 struct RunMetrics {
   bool stable = true;
@@ -20,7 +29,23 @@ struct RunMetrics {
   double stopped_at_s = -1.0;         ///< time of the divergence stop, −1 if none
   std::string stop_reason;            ///< why it stopped, empty if it ran to the end
   std::int64_t rejected_commands = 0;
+  /// The floors of SimSetup::evaluation (sorted, with the top floor), empty when it is off.
+  std::vector<FloorStats> floors;
+  const FloorStats* Floor(int floor) const;  ///< nullptr if not tracked
 };
+
+/// The evaluation criteria in the style of the wind-excited 76-storey benchmark (Yang et al.
+/// 2004), from the floors' RMS (σ) and peak (max |·|) responses, controlled over uncontrolled:
+///  J1 = max_{i ∈ accel} σ_ẍi / σ_ẍr,o      J7 = the same with peaks
+///  J2 = mean_{i ∈ upper} σ_ẍi / σ_ẍi,o     J8 = the same with peaks
+///  J3 = max_{i ∈ accel ∪ {n}} σ_xi / σ_xn,o J9 = the same with peaks
+///  J4 = mean_{i ∈ upper ∪ {n}} σ_xi / σ_xi,o J10 = the same with peaks
+/// with r the reference floor and n the top floor (where the damper acts).
+struct Criteria {
+  double j1 = 0, j2 = 0, j3 = 0, j4 = 0, j7 = 0, j8 = 0, j9 = 0, j10 = 0;
+};
+Criteria EvaluateCriteria(const EvaluationFloors& floors, int n, const RunMetrics& controlled,
+                          const RunMetrics& uncontrolled);
 
 /// Running peaks and sums of squares of the quantities a run reports.
 class MetricsAccumulator {

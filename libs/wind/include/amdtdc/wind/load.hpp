@@ -22,15 +22,24 @@ struct LoadParams {
 double WindForce(double v_fluct_mps, double mean_speed_mps, const LoadParams& p);
 
 /// A wind load history: force on each floor (N) at every control step k (t_k = k dt).
-/// Stored as rows of `columns()` values; one column means the same load on every floor.
+/// Stored as rows of `columns()` values. Without a profile (Kaimal and CSV loads), one column
+/// means the same load on every floor and n columns one per floor, bottom to top. With a
+/// profile (the across-wind load) there is one column g(t) and floor i (0-based) gets
+/// profile()[i] · g(t): Row() and RampedRow() give g, At() the floor's force.
 /// A generated load is periodic (it repeats every `rows()` steps); a load read from CSV is
 /// not, and steps past its end are an error caught when the run is configured.
 class WindLoad {
  public:
   WindLoad() = default;
   WindLoad(std::vector<double> values, int columns, bool periodic, double dt_s);
+  /// One history g (`values`, one per step) applied to floor i as profile[i] · g; profile
+  /// bottom to top, one finite value per floor, not empty.
+  WindLoad(std::vector<double> values, std::vector<double> profile, bool periodic, double dt_s);
 
   int columns() const { return columns_; }
+  /// Per-floor factors of the single column, bottom to top; empty when the columns are the
+  /// floors' forces themselves.
+  const std::vector<double>& profile() const { return profile_; }
   std::int64_t rows() const { return rows_; }
   bool periodic() const { return periodic_; }
   double dt_s() const { return dt_s_; }
@@ -41,8 +50,12 @@ class WindLoad {
     std::int64_t r = periodic_ ? k % rows_ : k;
     return values_.data() + r * columns_;
   }
-  /// Force on floor `floor` (0-based) at step k, without the onset ramp.
-  double At(std::int64_t k, int floor) const { return Row(k)[columns_ == 1 ? 0 : floor]; }
+  /// Force on floor `floor` (0-based; < profile().size() with a profile) at step k, without
+  /// the onset ramp.
+  double At(std::int64_t k, int floor) const {
+    const double value = Row(k)[columns_ == 1 ? 0 : floor];
+    return profile_.empty() ? value : profile_[static_cast<std::size_t>(floor)] * value;
+  }
 
   /// Raised-cosine onset over the first `steps` steps: the load is scaled by
   /// ½(1 − cos(π k / steps)) for k < steps, so that a run from rest does not start with a jump
@@ -61,6 +74,7 @@ class WindLoad {
 
  private:
   std::vector<double> values_;
+  std::vector<double> profile_;
   int columns_ = 1;
   std::int64_t rows_ = 0;
   bool periodic_ = true;
@@ -83,7 +97,8 @@ WindLoad GenerateKaimalLoad(const KaimalParams& kaimal, const SpectralParams& sp
 /// header, non-numeric or non-finite value, wrong column count, non-uniform or mismatched step.
 WindLoad ReadWindCsv(const std::filesystem::path& path, int floors, double dt_s);
 
-/// Writes a load, with its onset ramp, as CSV (header `t_s,f1_n,...`) for `steps` steps.
+/// Writes a load, with its onset ramp, as CSV (header `t_s,f1_n,...`) for `steps` steps, one
+/// column per floor (a profiled load as profile()[i] · g, so it needs floors = profile().size()).
 /// Throws on I/O failure.
 void WriteWindCsv(const std::filesystem::path& path, const WindLoad& load, std::int64_t steps,
                   int floors);
