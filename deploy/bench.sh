@@ -8,7 +8,8 @@
 #                          the offline simulation of the same scenario and duration
 #   deploy/bench.sh tall   step time and plant memory against n (dense, modal, 10 modes), the
 #                          tower-76 preset's reduced model against the full one, and both the
-#                          tower and the paper preset in realtime (TALL_SECONDS, default 60)
+#                          tower and the paper preset in realtime, interleaved (TALL_RUNS pairs,
+#                          default 3, of TALL_SECONDS, default 60)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
@@ -140,13 +141,17 @@ tall() {
     --no-figures >/dev/null 2>&1
   build/bin/amdtdc simulate --config deploy/scenarios/tower-76.yaml --set building.modes=76 \
     --out "$out/full" --no-figures >/dev/null 2>&1
-  for p in tower-76 paper-5dof; do
-    build/bin/amdtdc launch --config "deploy/scenarios/$p.yaml" --mode realtime \
-      --duration "$seconds" --no-figures --domain 95 --out "$out/rt-$p" >/dev/null 2>&1 || true
+  # Interleaved, so that a noisy stretch of the host falls on both presets alike.
+  local runs="${TALL_RUNS:-3}"
+  for i in $(seq 1 "$runs"); do
+    for p in tower-76 paper-5dof; do
+      build/bin/amdtdc launch --config "deploy/scenarios/$p.yaml" --mode realtime \
+        --duration "$seconds" --no-figures --domain 95 --out "$out/rt-$p-$i" >/dev/null 2>&1 || true
+    done
   done
-  python3 - "$out" "$seconds" <<'PY'
+  python3 - "$out" "$seconds" "$runs" <<'PY'
 import json, sys
-out, seconds = sys.argv[1], sys.argv[2]
+out, seconds, nruns = sys.argv[1], sys.argv[2], int(sys.argv[3])
 r10 = json.load(open(f"{out}/r10/summary.json")); full = json.load(open(f"{out}/full/summary.json"))
 print("\n| tower-76, 600 s offline: 10 modes + residual against all 76 | peak top accel | RMS top accel | within 1 % |")
 print("|---|---|---|---|")
@@ -154,26 +159,28 @@ for run in ("uncontrolled", "controlled"):
     p = r10[run]["peak_top_accel_mps2"] / full[run]["peak_top_accel_mps2"] - 1
     r = r10[run]["rms_top_accel_mps2"] / full[run]["rms_top_accel_mps2"] - 1
     print(f"| {run} | {100 * p:+.4f} % | {100 * r:+.4f} % | {'yes' if abs(p) <= 0.01 and abs(r) <= 0.01 else 'NO'} |")
-print(f"\n| realtime, {seconds} s | steps/s (plant clock) | plant overruns | plant peak RSS | start-up | met |")
-print("|---|---|---|---|---|---|")
-runs = {}
-for p in ("tower-76", "paper-5dof"):
-    try:
-        runs[p] = json.load(open(f"{out}/rt-{p}/summary.json"))
-    except (OSError, ValueError):
-        runs[p] = None
-base = runs["paper-5dof"]["loop"]["plant_overruns"] if runs["paper-5dof"] else None
-for p, s in runs.items():
-    if s is None:
-        print(f"| {p} | run failed | — | — | — | NO |"); continue
-    loop = s["loop"]; rss = next(x["peak_resident_mb"] for x in s["processes"] if x["name"] == "plant")
-    ok = abs(loop["steps_per_s"] - 1000) <= 10 and rss < 60 and s["startup_s"] < 5
-    if p == "tower-76":
-        ok = ok and base is not None and loop["plant_overruns"] <= base
-    print(f"| {p} | {loop['steps_per_s']:.1f} | {loop['plant_overruns']} | {rss:.1f} MB | {s['startup_s']:.2f} s | "
-          f"{'yes' if ok else 'NO'} |")
-print("\nTargets (tower-76, 10 modes): steps/s within 1 % of 1000, no more overruns than the paper preset in "
-      "the same run, plant under 60 MB, start-up (services started → all matched) under 5 s.")
+print(f"\n| realtime, {seconds} s, run | steps/s (plant clock) | plant overruns | plant peak RSS | start-up |")
+print("|---|---|---|---|---|")
+total = {"tower-76": [], "paper-5dof": []}
+for i in range(1, nruns + 1):
+    for p in ("tower-76", "paper-5dof"):
+        try:
+            s = json.load(open(f"{out}/rt-{p}-{i}/summary.json"))
+        except (OSError, ValueError):
+            print(f"| {p} {i} | run failed | — | — | — |"); continue
+        loop = s["loop"]; rss = next(x["peak_resident_mb"] for x in s["processes"] if x["name"] == "plant")
+        total[p].append((loop["steps_per_s"], loop["plant_overruns"], rss, s["startup_s"]))
+        print(f"| {p} {i} | {loop['steps_per_s']:.1f} | {loop['plant_overruns']} | {rss:.1f} MB | {s['startup_s']:.2f} s |")
+t, b = total["tower-76"], total["paper-5dof"]
+if len(t) == nruns and len(b) == nruns:
+    t_rate = min(x[0] for x in t); t_over = sum(x[1] for x in t); b_over = sum(x[1] for x in b)
+    ok = abs(t_rate - 1000) <= 10 and t_over <= b_over and max(x[2] for x in t) < 60 and max(x[3] for x in t) < 5
+    print(f"\ntower-76 over {nruns} runs: slowest {t_rate:.1f} steps/s, {t_over} overruns (paper preset {b_over}), "
+          f"plant ≤ {max(x[2] for x in t):.1f} MB, start-up ≤ {max(x[3] for x in t):.2f} s: {'met' if ok else 'NOT met'}")
+else:
+    print("\nsome realtime runs failed: NOT met")
+print("Targets (tower-76, 10 modes): steps/s within 1 % of 1000, no more overruns than the paper preset over "
+      "the same interleaved runs, plant under 60 MB, start-up (services started → all matched) under 5 s.")
 PY
   rm -rf "$out"
 }
