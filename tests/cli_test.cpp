@@ -259,3 +259,35 @@ TEST(Cli, UnknownOptionExitsNonZero) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Commands, AnUnknownCommandIsAnErrorEvenWithHelp) {
+  for (const char* args : {"simulat --help", "foo"}) {
+    const Result r = Amdtdc(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_NE(r.output.find("unknown command '" + std::string(args).substr(0, std::string(args).find(' ')) +
+                            "': expected one of simulate,"),
+              std::string::npos)
+        << r.output;
+  }
+  EXPECT_EQ(Amdtdc("modes --help").exit_code, 0);
+}
+
+TEST(Modes, ReportsTheNeededCountAndWritesItsFiles) {
+  const fs::path out = TempDir("modes");
+  const Result r = Amdtdc("modes --config " + kPreset.string() +
+                          " --set sim.duration_s=30 --modes 1,3,4 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("needed: building.modes: "), std::string::npos) << r.output;
+  const amdtdc::NumericTable t = amdtdc::ReadNumericCsv(out / "modes.csv");
+  ASSERT_EQ(t.rows(), 3u);
+  EXPECT_EQ(t.at(0, 0), 1.0);
+  EXPECT_EQ(t.at(2, 0), 4.0);
+  EXPECT_TRUE(fs::exists(out / "modes.json"));
+  const Result bad = Amdtdc("modes --config " + kPreset.string() + " --accuracy 2");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--accuracy"), std::string::npos) << bad.output;
+}
+
+}  // namespace

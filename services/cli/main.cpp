@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "amdtdc/common/error.hpp"
 #include "commands.hpp"
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
   logger->set_pattern("[%n] %v");
   spdlog::set_default_logger(logger);
 
-  CLI::App app{"amdtdc: active mass damper with Time Delay Control — offline simulator"};
+  CLI::App app{"amdtdc: active mass damper with Time Delay Control — simulator, distributed "
+               "launcher, operator's console and study tools"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "amdtdc 0.1.0");
 
@@ -163,6 +165,23 @@ int main(int argc, char** argv) {
                     "compare the frequency response up to this, Hz (default 10)");
   modes->add_option("--modes", mo.modes, "mode counts to try, e.g. 1,2,5,10 (default: a ladder)");
   modes->add_option("--out", mo.out, "also write modes.csv and modes.json here");
+
+  // `amdtdc WORD --help` for a WORD that is no command would print the top-level help and
+  // exit 0: an unknown command is an error whatever follows it.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known |= sub->get_name() == word;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "amdtdc: error: unknown command '%s': expected one of %s\n",
+                   word.c_str(), names.c_str());
+      return 2;
+    }
+  }
 
   try {
     app.parse(argc, argv);

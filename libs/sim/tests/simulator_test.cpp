@@ -203,3 +203,43 @@ TEST(ModalSetup, RefusesMoreModesThanTheBuildingHas) {
 
 }  // namespace
 }  // namespace amdtdc::sim
+
+namespace amdtdc::sim {
+namespace {
+
+SimSetup Tower(std::vector<config::Override> overrides = {}) {
+  const auto path = std::filesystem::path(AMDTDC_SOURCE_DIR) / "deploy/scenarios/tower-76.yaml";
+  return BuildSetup(config::LoadScenario(path, overrides), false);
+}
+
+TEST(TowerPreset, IsAcceptedWithTheTopGainExact) {
+  const SimSetup s = Tower();
+  ASSERT_EQ(s.building.dofs(), 76);
+  const double exact = s.building.mass().inverse()(75, 75);
+  EXPECT_NEAR(s.b_true_per_kg, exact, 1e-12 * exact);
+  ASSERT_TRUE(s.modal.has_value());
+  EXPECT_EQ(s.modal->kept, 10);
+  EXPECT_NEAR(s.modal->TopInputGain(), exact, 1e-12 * exact);
+  EXPECT_NEAR(s.building.modes().frequency_hz(0), 0.16, 1e-9);
+}
+
+TEST(TowerPreset, TenModesAreWithinOnePercentOfTheFullTower) {
+  const PairResult ten = RunPair(Tower(), nullptr);
+  const PairResult all = RunPair(Tower({{"building.modes", "76"}}), nullptr);
+  for (const auto& [reduced, full] : {std::pair{ten.controlled, all.controlled},
+                                      std::pair{ten.uncontrolled, all.uncontrolled}}) {
+    EXPECT_NEAR(reduced.peak_top_accel_mps2, full.peak_top_accel_mps2,
+                0.01 * full.peak_top_accel_mps2);
+    EXPECT_NEAR(reduced.rms_top_accel_mps2, full.rms_top_accel_mps2,
+                0.01 * full.rms_top_accel_mps2);
+  }
+  // The criteria are there and the damper helps every evaluated floor.
+  const Criteria c = EvaluateCriteria(Tower().evaluation, 76, ten.controlled, ten.uncontrolled);
+  EXPECT_GT(c.j1, 0.0);
+  EXPECT_LT(c.j1, 1.0);
+  EXPECT_LT(c.j8, 1.0);
+  ASSERT_EQ(ten.controlled.floors.size(), 9u);  // 1, 30, 50, 55, …, 75 and the top
+}
+
+}  // namespace
+}  // namespace amdtdc::sim
