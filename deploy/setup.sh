@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libyaml-cpp-dev libcli11-dev
   gnuplot-nox rt-tests
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  nlohmann-json3-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -3,3 +3,4 @@ foreach(lib common model wind control safety config sim loop faults report trans
     add_subdirectory(${lib})
   endif()
 endforeach()
+add_subdirectory(dashboard)
