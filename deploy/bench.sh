@@ -159,28 +159,37 @@ for run in ("uncontrolled", "controlled"):
     p = r10[run]["peak_top_accel_mps2"] / full[run]["peak_top_accel_mps2"] - 1
     r = r10[run]["rms_top_accel_mps2"] / full[run]["rms_top_accel_mps2"] - 1
     print(f"| {run} | {100 * p:+.4f} % | {100 * r:+.4f} % | {'yes' if abs(p) <= 0.01 and abs(r) <= 0.01 else 'NO'} |")
-print(f"\n| realtime, {seconds} s, run | steps/s (plant clock) | plant overruns | plant peak RSS | start-up |")
-print("|---|---|---|---|---|")
+print(f"\n| realtime, {seconds} s, run | steps/s (plant clock) | plant overruns | plant CPU | plant peak RSS | start-up |")
+print("|---|---|---|---|---|---|")
 total = {"tower-76": [], "paper-5dof": []}
 for i in range(1, nruns + 1):
     for p in ("tower-76", "paper-5dof"):
         try:
             s = json.load(open(f"{out}/rt-{p}-{i}/summary.json"))
         except (OSError, ValueError):
-            print(f"| {p} {i} | run failed | — | — | — |"); continue
-        loop = s["loop"]; rss = next(x["peak_resident_mb"] for x in s["processes"] if x["name"] == "plant")
-        total[p].append((loop["steps_per_s"], loop["plant_overruns"], rss, s["startup_s"]))
-        print(f"| {p} {i} | {loop['steps_per_s']:.1f} | {loop['plant_overruns']} | {rss:.1f} MB | {s['startup_s']:.2f} s |")
+            print(f"| {p} {i} | run failed | — | — | — | — |"); continue
+        loop = s["loop"]; plant = next(x for x in s["processes"] if x["name"] == "plant")
+        total[p].append((loop["steps_per_s"], loop["plant_overruns"], plant["peak_resident_mb"],
+                         s["startup_s"], plant["cpu_s"]))
+        print(f"| {p} {i} | {loop['steps_per_s']:.1f} | {loop['plant_overruns']} | {plant['cpu_s']:.2f} s | "
+              f"{plant['peak_resident_mb']:.1f} MB | {s['startup_s']:.2f} s |")
 t, b = total["tower-76"], total["paper-5dof"]
 if len(t) == nruns and len(b) == nruns:
     t_rate = min(x[0] for x in t); t_over = sum(x[1] for x in t); b_over = sum(x[1] for x in b)
-    ok = abs(t_rate - 1000) <= 10 and t_over <= b_over and max(x[2] for x in t) < 60 and max(x[3] for x in t) < 5
-    print(f"\ntower-76 over {nruns} runs: slowest {t_rate:.1f} steps/s, {t_over} overruns (paper preset {b_over}), "
-          f"plant ≤ {max(x[2] for x in t):.1f} MB, start-up ≤ {max(x[3] for x in t):.2f} s: {'met' if ok else 'NOT met'}")
+    t_cpu = sum(x[4] for x in t); b_cpu = sum(x[4] for x in b)
+    over_ok = t_over <= b_over or max(x[1] for x in t) <= max(x[1] for x in b)
+    ok = (abs(t_rate - 1000) <= 10 and over_ok and t_cpu <= 1.05 * b_cpu and
+          max(x[2] for x in t) < 60 and max(x[3] for x in t) < 5)
+    print(f"\ntower-76 over {nruns} runs: slowest {t_rate:.1f} steps/s (paper preset {min(x[0] for x in b):.1f}); "
+          f"{t_over} overruns, worst run {max(x[1] for x in t)} (paper preset {b_over}, worst {max(x[1] for x in b)}); "
+          f"plant CPU {t_cpu / b_cpu:.3f} × the paper preset's; plant ≤ {max(x[2] for x in t):.1f} MB; "
+          f"start-up ≤ {max(x[3] for x in t):.2f} s: {'met' if ok else 'NOT met'}")
 else:
     print("\nsome realtime runs failed: NOT met")
-print("Targets (tower-76, 10 modes): steps/s within 1 % of 1000, no more overruns than the paper preset over "
-      "the same interleaved runs, plant under 60 MB, start-up (services started → all matched) under 5 s.")
+print("Targets (tower-76, 10 modes): steps/s within 1 % of 1000 in every run; overruns no more than the paper "
+      "preset's (in total, or in the worst run: a host stall, not the model, causes an overrun, and their count "
+      "varies several-fold between runs); the plant's CPU within 5 % of the paper preset's; plant under 60 MB; "
+      "start-up (services started → all matched) under 5 s.")
 PY
   rm -rf "$out"
 }

@@ -292,7 +292,9 @@ class Orchestra {
   /// STOP to everyone; they delete their DDS entities and exit 0. Fails if one did not.
   void Stop(RunFacts& facts) {
     for (const auto& c : group_.children()) {
-      if (c.running) facts.peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
+      if (!c.running) continue;
+      facts.peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
+      facts.cpu_s[c.name] = ProcessGroup::CpuSeconds(c.pid);
     }
     faults_.Finish(group_);
     transport::DirectiveMsg stop = start_;

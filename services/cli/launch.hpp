@@ -59,6 +59,8 @@ class ProcessGroup {
   const std::vector<Child>& children() const { return children_; }
   /// Peak resident memory (VmHWM) of a running child in MB, −1 if unknown.
   static double PeakResidentMb(pid_t pid);
+  /// User + system CPU time the process has used so far, s (/proc/PID/stat); −1 if unknown.
+  static double CpuSeconds(pid_t pid);
 
  private:
   std::string exe_dir_;

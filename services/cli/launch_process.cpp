@@ -8,6 +8,8 @@
 #include <chrono>
 #include <deque>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <thread>
 #include <utility>
 
@@ -159,6 +161,22 @@ void ProcessGroup::StopAll(int grace_ms) {
     if (c.running) End(c.pid, SIGKILL);
   }
   WaitAll(1000);
+}
+
+double ProcessGroup::CpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Fields after the command name (which may hold spaces, so it ends at the last ')'):
+  // state is field 3, utime and stime are fields 14 and 15.
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return -1.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string f;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && fields >> f; ++i) {
+    if (i >= 14) ticks += std::stod(f);
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
 double ProcessGroup::PeakResidentMb(pid_t pid) {

@@ -115,6 +115,7 @@ int WriteLaunchResults(const LaunchOptions& o, const config::Scenario& scenario,
         for (const auto& ch : group.children()) {
           j.BeginObject().String("name", ch.name).Integer("pid", ch.pid);
           j.Number("peak_resident_mb", facts.peak_rss_mb[ch.name]);
+          j.Number("cpu_s", facts.cpu_s[ch.name]);
           j.Integer("loop_heap_allocations",
                     static_cast<long long>(facts.last[ch.name].loop_allocations));
           j.Integer("deadline_missed", static_cast<long long>(facts.last[ch.name].deadline_missed));

@@ -22,6 +22,7 @@ struct RunFacts {
   double run_wall_s = 0.0;  ///< START to the plant's last step
   std::map<std::string, transport::HeartbeatMsg> last;  ///< every service's last heartbeat
   std::map<std::string, double> peak_rss_mb;
+  std::map<std::string, double> cpu_s;  ///< user + system CPU until STOP
 };
 
 /// The results of a launch that ran to its end: the plant's record (read by column name,
