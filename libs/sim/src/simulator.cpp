@@ -37,7 +37,7 @@ namespace {
 // Running sums of the tracked floors' responses.
 class FloorAccumulator {
  public:
-  FloorAccumulator(std::vector<int> floors) : floors_(std::move(floors)) {
+  explicit FloorAccumulator(std::vector<int> floors) : floors_(std::move(floors)) {
     stats_.resize(floors_.size());
     sum_a2_.assign(floors_.size(), 0.0);
     sum_x2_.assign(floors_.size(), 0.0);
