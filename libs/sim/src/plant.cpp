@@ -35,18 +35,8 @@ Plant::Plant(const model::DiscreteModel& model, const ActuatorParams& actuator,
     : dt_s_(model.dt_s), actuator_(actuator), n_(model.n), states_(2 * model.n), model_(model) {
   SetWind(wind);
   b_force_ = model_.bd.col(0);
-  const Eigen::MatrixXd bw = model_.bd.rightCols(n_);
-  const Eigen::MatrixXd dw = model_.da.rightCols(n_);
-  if (!wind.profile.empty()) {
-    b_wind_ = bw * floor_loads_;
-    d_wind_ = dw * floor_loads_;
-  } else if (wind_columns_ == 1) {
-    b_wind_ = bw.rowwise().sum();
-    d_wind_ = dw.rowwise().sum();
-  } else {
-    b_wind_ = bw;
-    d_wind_ = dw;
-  }
+  b_wind_ = WindColumns(model_.bd.rightCols(n_));
+  d_wind_ = WindColumns(model_.da.rightCols(n_));
   c_top_ = model_.ca.row(n_ - 1);
   d_top_force_ = model_.da(n_ - 1, 0);
   d_top_wind_ = d_wind_.row(n_ - 1);
@@ -67,6 +57,13 @@ Plant::Plant(const model::ModalModel& modal, double dt_s, const ActuatorParams& 
   g_wind_ = modes_.shapes.transpose() * floor_loads_;
   damp_ = 2.0 * modes_.xi.array() * modes_.omega.array();
   stiff_ = modes_.omega.array().square();
+}
+
+Eigen::MatrixXd Plant::WindColumns(const Eigen::MatrixXd& per_floor) const {
+  if (wind_columns_ != 1) return per_floor;  // one column per floor
+  // The same load on every floor: summed as the paper preset always was, to the last digit.
+  if (floor_loads_.isOnes()) return per_floor.rowwise().sum();
+  return per_floor * floor_loads_;
 }
 
 void Plant::SetWind(const WindInput& wind) {
@@ -111,6 +108,15 @@ void Plant::LoadModes(PlantState& s, double force_n,
   }
 }
 
+void Plant::Integrate(PlantState& s, const Eigen::MatrixXd& ad, const Eigen::VectorXd& b_force,
+                      const Eigen::MatrixXd& b_wind, double force_n,
+                      const Eigen::Map<const Eigen::VectorXd>& w) const {
+  s.scratch.noalias() = ad * s.z;
+  s.scratch.noalias() += b_force * force_n;
+  s.scratch.noalias() += b_wind * w;
+  s.z.swap(s.scratch);
+}
+
 void Plant::Integrate(PlantState& s, const model::ModalStep& step, double force_n,
                       const Eigen::Map<const Eigen::VectorXd>& w) const {
   const Eigen::Index m = states_ / 2;
@@ -136,10 +142,7 @@ void Plant::Step(PlantState& s, double command_n, const double* wind_row,
   if (modal_) {
     Integrate(s, step_, force, w);
   } else {
-    s.scratch.noalias() = model_.ad * s.z;
-    s.scratch.noalias() += b_force_ * force;
-    s.scratch.noalias() += b_wind_ * w;
-    s.z.swap(s.scratch);
+    Integrate(s, model_.ad, b_force_, b_wind_, force, w);
   }
   CompleteSample(s, force, wind_row, floors);
 }
@@ -195,13 +198,8 @@ Plant::PartialSteps Plant::MakePartialSteps(const model::Building& building, int
       continue;
     }
     const model::DiscreteModel part = model::DiscretizeZoh(building, h);
-    const Eigen::MatrixXd bw = part.bd.rightCols(n_);
-    Eigen::MatrixXd b_wind = bw;
-    if (wind_columns_ == 1) {
-      b_wind = floor_loads_.isOnes() ? Eigen::MatrixXd(bw.rowwise().sum())
-                                     : Eigen::MatrixXd(bw * floor_loads_);
-    }
-    steps.pow2.push_back(PartialStep{part.ad, part.bd.col(0), std::move(b_wind)});
+    steps.pow2.push_back(
+        PartialStep{part.ad, part.bd.col(0), WindColumns(part.bd.rightCols(n_))});
   }
   return steps;
 }
@@ -216,10 +214,7 @@ void Plant::AdvancePartial(PlantState& s, const PartialSteps& steps, int units, 
       Integrate(s, steps.modal[i], force_n, w);
     } else {
       const PartialStep& step = steps.pow2[i];
-      s.scratch.noalias() = step.ad * s.z;
-      s.scratch.noalias() += step.b_force * force_n;
-      s.scratch.noalias() += step.b_wind * w;
-      s.z.swap(s.scratch);
+      Integrate(s, step.ad, step.b_force, step.b_wind, force_n, w);
     }
     units -= 1 << b;
   }

@@ -105,8 +105,6 @@ RunMetrics Run(const SimSetup& setup, const DivergenceLimits* limits, Recording:
   MetricsAccumulator acc;
   const bool evaluate = setup.evaluation.enabled();
   FloorAccumulator floor_acc(evaluate ? setup.evaluation.Tracked(n) : std::vector<int>{});
-  // Sample k's floors (t_k⁻, like the top-floor sample) come from step k − 1.
-  FloorResponse sample_floors = plant.MakeFloorResponse();
   RunMetrics stop;
   for (std::int64_t k = 0; k < setup.steps; ++k) {
     const PlantOutput out = plant.Output(s);
@@ -123,14 +121,14 @@ RunMetrics Run(const SimSetup& setup, const DivergenceLimits* limits, Recording:
     }
     const double command = command_for(out);
     acc.Add(out.accel_mps2, out.disp_m, out.applied_force_n);
-    if (evaluate) floor_acc.Add(sample_floors);
+    // Sample k's floors (t_k⁻, like the top-floor sample) came from step k − 1.
+    if (evaluate) floor_acc.Add(floors);
     if (rec) {
       rec->top_accel_full_mps2.push_back(out.accel_mps2);
-      if (k % every == 0) Record(*rec, out, command, evaluate ? sample_floors : floors, n);
+      if (k % every == 0) Record(*rec, out, command, floors, n);
     }
-    const bool want_floors = rec && (k + 1) % every == 0;
-    plant.Step(s, command, setup.wind.RampedRow(k, ramped.data()),
-               evaluate ? &sample_floors : want_floors ? &floors : nullptr);
+    const bool want_floors = evaluate || (rec && (k + 1) % every == 0);
+    plant.Step(s, command, setup.wind.RampedRow(k, ramped.data()), want_floors ? &floors : nullptr);
   }
   RunMetrics m = acc.Finish();
   m.stable = stop.stable;

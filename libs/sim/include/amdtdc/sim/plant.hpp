@@ -141,6 +141,12 @@ class Plant {
 
  private:
   void SetWind(const WindInput& wind);
+  /// An input matrix over the floors (n columns) mapped to the wind row's columns.
+  Eigen::MatrixXd WindColumns(const Eigen::MatrixXd& per_floor) const;
+  /// Dense: z ← ad z + b_force f + b_wind w.
+  void Integrate(PlantState& s, const Eigen::MatrixXd& ad, const Eigen::VectorXd& b_force,
+                 const Eigen::MatrixXd& b_wind, double force_n,
+                 const Eigen::Map<const Eigen::VectorXd>& w) const;
   /// Modal: the generalised forces of the period into s.load.
   void LoadModes(PlantState& s, double force_n, const Eigen::Map<const Eigen::VectorXd>& w) const;
   void Integrate(PlantState& s, const model::ModalStep& step, double force_n,
