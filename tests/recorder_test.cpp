@@ -72,7 +72,7 @@ TEST(Recorder, CsvConverterWritesOneRowPerRecordUnderANamedHeader) {
   EXPECT_NE(r.output.find("plant_output.csv (5000 rows)"), std::string::npos) << r.output;
   const std::string plant = ReadAll(dir / "csv" / "plant_output.csv");
   EXPECT_EQ(plant.substr(0, plant.find('\n')),
-            "t_recv_ns,k,t_publish_ns,disp_m,vel_mps,accel_mps2,applied_force_n,stroke_m,"
+            "t_recv_ns,k,t_publish_ns,disp_m,vel_mps,accel_mps2,applied_force_n,t_s,twin_accel_mps2,stroke_m,"
             "actuator_mode");
   EXPECT_EQ(Lines(plant), 5001u);
   const std::string first_row = plant.substr(

@@ -12,17 +12,6 @@
 namespace amdtdc::cli {
 namespace {
 
-const char* StateName(transport::ServiceState s) {
-  switch (s) {
-    case transport::ServiceState::kStarting: return "starting";
-    case transport::ServiceState::kReady: return "ready";
-    case transport::ServiceState::kRunning: return "running";
-    case transport::ServiceState::kFinished: return "finished";
-    case transport::ServiceState::kFailed: return "failed";
-  }
-  return "?";
-}
-
 void PrintStatus(const transport::StatusMsg& s) {
   std::printf("mode %s since t = %.3f s: %s\n", safety::ModeName(static_cast<safety::Mode>(s.mode)),
               s.mode_since_s, s.mode_reason.c_str());
@@ -40,7 +29,7 @@ void PrintStatus(const transport::StatusMsg& s) {
               "rejected");
   for (const auto& h : s.services) {
     std::printf("%-20s %8u %-9s %-6s %10.2f %10llu\n", h.service.c_str(), h.pid,
-                StateName(h.state), h.alive ? "yes" : "NO", h.heartbeat_age_s,
+                transport::ServiceStateName(h.state), h.alive ? "yes" : "NO", h.heartbeat_age_s,
                 static_cast<unsigned long long>(h.rejected));
   }
 }

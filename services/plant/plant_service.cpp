@@ -268,6 +268,8 @@ void PlantService::Publish(const sim::PlantOutput& o, std::int64_t t_publish_ns)
   m.vel_mps = o.vel_mps;
   m.accel_mps2 = o.accel_mps2;
   m.applied_force_n = o.applied_force_n;
+  m.t_s = static_cast<double>(o.k) * setup_.dt_s;
+  m.twin_accel_mps2 = loop_->twin_accel_mps2();
   m.actuator_mode = static_cast<std::uint8_t>(loop_->guard().mode());
   outputs_->Write(m);
   counters_.samples_out.fetch_add(1, std::memory_order_relaxed);

@@ -48,14 +48,24 @@ TEST(RecordCodec, PlantOutputLayoutIsLittleEndianInDeclarationOrder) {
   m.k = 0x0102030405060708ull;
   m.t_publish_ns = -2;
   m.disp_m = 1.0;  // 0x3ff0000000000000
+  m.t_s = 2.0;     // 0x4000000000000000
+  m.twin_accel_mps2 = -1.0;  // 0xbff0000000000000
   m.actuator_mode = 3;
   const Bytes b = Encoded(m);
-  ASSERT_EQ(b.size(), 8u + 8u + 5u * 8u + 1u);
+  // k, t_publish_ns, 7 doubles (disp, vel, accel, applied_force, t_s, twin_accel, stroke),
+  // actuator_mode.
+  ASSERT_EQ(b.size(), 8u + 8u + 7u * 8u + 1u);
   EXPECT_EQ(b[0], 0x08);
   EXPECT_EQ(b[7], 0x01);
   for (int i = 8; i < 16; ++i) EXPECT_EQ(b[i], i == 8 ? 0xfe : 0xff) << i;
   EXPECT_EQ(b[16 + 6], 0xf0);
   EXPECT_EQ(b[16 + 7], 0x3f);
+  // t_s at 48 and twin_accel_mps2 at 56, after applied_force_n (40), before stroke_m (64).
+  for (int i = 48; i < 55; ++i) EXPECT_EQ(b[i], 0x00) << i;
+  EXPECT_EQ(b[48 + 7], 0x40);
+  EXPECT_EQ(b[56 + 6], 0xf0);
+  EXPECT_EQ(b[56 + 7], 0xbf);
+  for (int i = 64; i < 72; ++i) EXPECT_EQ(b[i], 0x00) << i;
   EXPECT_EQ(b.back(), 3);
 }
 
@@ -80,6 +90,8 @@ TEST(RecordCodec, LoopMessagesRoundTripWithEdgeValues) {
   p.vel_mps = -kInf;
   p.accel_mps2 = -0.0;
   p.applied_force_n = std::numeric_limits<double>::denorm_min();
+  p.t_s = kInf;
+  p.twin_accel_mps2 = kNaN;
   p.stroke_m = 1e308;
   p.actuator_mode = 255;
   const PlantOutputMsg po = RoundTrip(p);
@@ -87,6 +99,9 @@ TEST(RecordCodec, LoopMessagesRoundTripWithEdgeValues) {
   EXPECT_EQ(po.k, p.k);
   EXPECT_EQ(po.t_publish_ns, p.t_publish_ns);
   EXPECT_TRUE(std::signbit(po.accel_mps2));
+  EXPECT_EQ(po.t_s, kInf);
+  EXPECT_TRUE(std::isnan(po.twin_accel_mps2));
+  EXPECT_EQ(po.stroke_m, 1e308);
   EXPECT_EQ(po.actuator_mode, 255);
 
   MeasurementMsg m;
@@ -118,9 +133,12 @@ TEST(RecordCodec, SupervisionMessagesRoundTripWithEmptyAndFullContainers) {
   h.mode = 2;
   EXPECT_EQ(RoundTrip(h).state, ServiceState::kFailed);
   h.service = "plant";
+  h.host = "node-b";
   h.detail = std::string("a,\"b\"\n\0c", 9);  // any bytes, NUL included
   h.overruns = 5;
   const HeartbeatMsg ho = RoundTrip(h);
+  EXPECT_EQ(ho.service, "plant");
+  EXPECT_EQ(ho.host, "node-b");
   EXPECT_EQ(ho.detail, h.detail);
   EXPECT_EQ(ho.overruns, 5u);
   ExpectExactLengthOnly(h);
@@ -163,7 +181,13 @@ TEST(RecordCodec, SupervisionMessagesRoundTripWithEmptyAndFullContainers) {
 TEST(RecordCodec, OutOfRangeEnumsAndBoolsAreRefused) {
   HeartbeatMsg h;
   Bytes b = Encoded(h);
-  b[4 + 4 + 8 + 8] = 5;  // state, after service "" (4), pid, seq, t_ns
+  // state, after service "" (4), host "" (4), pid, seq, t_ns.
+  const std::size_t state = 4 + 4 + 4 + 8 + 8;
+  ASSERT_EQ(b[state], 0);
+  b[state] = 4;  // kFailed, the largest valid state
+  EXPECT_TRUE(Decode(b, h));
+  EXPECT_EQ(h.state, ServiceState::kFailed);
+  b[state] = 5;
   EXPECT_FALSE(Decode(b, h));
 
   StatusMsg s;
@@ -188,11 +212,11 @@ TEST(RecordCodec, ACorruptCountCannotAllocateBeyondTheRecord) {
 // and the CSV columns) and docs/recording.md, and the format version bumped if the layout
 // changes. These sizes (x86-64) are a tripwire for that, not a proof.
 TEST(RecordCodec, FieldListsMatchTheMessageStructs) {
-  EXPECT_EQ(sizeof(PlantOutputMsg), 64u);
+  EXPECT_EQ(sizeof(PlantOutputMsg), 80u);
   EXPECT_EQ(sizeof(MeasurementMsg), 64u);
   EXPECT_EQ(sizeof(CommandMsg), 48u);
   EXPECT_EQ(sizeof(StatusMsg), 192u);
-  EXPECT_EQ(sizeof(HeartbeatMsg), 216u);
+  EXPECT_EQ(sizeof(HeartbeatMsg), 248u);
   EXPECT_EQ(sizeof(EventMsg), 152u);
   EXPECT_EQ(sizeof(DirectiveMsg), 104u);
   EXPECT_EQ(sizeof(ServiceHealthMsg), 72u);

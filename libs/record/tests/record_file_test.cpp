@@ -38,6 +38,8 @@ fs::path WritePlant(const fs::path& dir, int n, std::size_t buffer_bytes = 1u <<
     PlantOutputMsg m;
     m.k = static_cast<std::uint64_t>(k);
     m.accel_mps2 = 0.5 * k;
+    m.t_s = 0.01 * k;
+    m.twin_accel_mps2 = -0.25 * k;
     w.Append(1000 * k, m);
   }
   EXPECT_EQ(w.records(), static_cast<std::uint64_t>(n));
@@ -55,12 +57,12 @@ std::string ErrorOf(const std::function<void()>& f) {
 }
 
 constexpr std::size_t kHeaderBytes =
-    8 + sizeof("topic=amdtdc/plant_output type=PlantOutputMsg version=2") - 1 + 1;
-constexpr std::size_t kPlantRecordBytes = 4 + 8 + 57;
+    8 + sizeof("topic=amdtdc/plant_output type=PlantOutputMsg version=3") - 1 + 1;
+constexpr std::size_t kPlantRecordBytes = 4 + 8 + 73;
 
 TEST(RecordFile, HeaderIsMagicThenOneTextLine) {
   const fs::path f = WritePlant(Dir("header"), 0);
-  EXPECT_EQ(Bytes(f), "AMDREC1\ntopic=amdtdc/plant_output type=PlantOutputMsg version=2\n");
+  EXPECT_EQ(Bytes(f), "AMDREC1\ntopic=amdtdc/plant_output type=PlantOutputMsg version=3\n");
   EXPECT_EQ(f.filename(), "plant_output.amdrec");
 }
 
@@ -77,6 +79,8 @@ TEST(RecordFile, RecordsReadBackInOrderThroughSmallAndLargeBuffers) {
       EXPECT_EQ(m.k, static_cast<std::uint64_t>(n));
       EXPECT_EQ(t, 1000 * n);
       EXPECT_EQ(m.accel_mps2, 0.5 * n);
+      EXPECT_EQ(m.t_s, 0.01 * n);
+      EXPECT_EQ(m.twin_accel_mps2, -0.25 * n);
       ++n;
     }
     EXPECT_EQ(n, 1000);
@@ -131,7 +135,10 @@ TEST(RecordFile, BadHeaderLineIsRefused) {
                 "type= or version=");
   Put(f, "AMDREC1\ntopic=amdtdc/command type=CommandMsg version=1\n");
   EXPECT_EQ(ErrorOf([&] { RecordReader r(f); }),
-            f.string() + ": byte 8: version=1: this build reads version 2");
+            f.string() + ": byte 8: version=1: this build reads version 3");
+  Put(f, "AMDREC1\ntopic=amdtdc/plant_output type=PlantOutputMsg version=2\n");
+  EXPECT_EQ(ErrorOf([&] { RecordReader r(f); }),
+            f.string() + ": byte 8: version=2: this build reads version 3");
   Put(f, "AMDREC1\ntopic=amdtdc/command type=CommandMsg");
   EXPECT_EQ(ErrorOf([&] { RecordReader r(f); }),
             f.string() + ": byte 44: the header line ends without a newline");

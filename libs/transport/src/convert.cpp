@@ -86,6 +86,8 @@ bool ToIdl(const PlantOutputMsg& in, idl::PlantOutput& out) {
   out.vel_mps(in.vel_mps);
   out.accel_mps2(in.accel_mps2);
   out.applied_force_n(in.applied_force_n);
+  out.t_s(in.t_s);
+  out.twin_accel_mps2(in.twin_accel_mps2);
   out.stroke_m(in.stroke_m);
   if (in.actuator_mode > kMaxMode) return false;
   out.actuator_mode(in.actuator_mode);
@@ -99,6 +101,8 @@ bool FromIdl(const idl::PlantOutput& in, PlantOutputMsg& out) {
   out.vel_mps = in.vel_mps();
   out.accel_mps2 = in.accel_mps2();
   out.applied_force_n = in.applied_force_n();
+  out.t_s = in.t_s();
+  out.twin_accel_mps2 = in.twin_accel_mps2();
   out.stroke_m = in.stroke_m();
   if (in.actuator_mode() > kMaxMode) return false;
   out.actuator_mode = in.actuator_mode();
@@ -183,6 +187,7 @@ bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out) {
   const auto state = static_cast<std::uint8_t>(in.state);
   if (in.service.empty() || !StateOk(state)) return false;
   out.service() = in.service;
+  out.host() = in.host;
   out.pid(in.pid);
   out.seq(in.seq);
   out.t_ns(in.t_ns);
@@ -211,6 +216,7 @@ bool ToIdl(const HeartbeatMsg& in, idl::Heartbeat& out) {
 bool FromIdl(const idl::Heartbeat& in, HeartbeatMsg& out) {
   if (in.service().empty() || !StateOk(in.state())) return false;
   out.service = in.service();
+  out.host = in.host();
   out.pid = in.pid();
   out.seq = in.seq();
   out.t_ns = in.t_ns();

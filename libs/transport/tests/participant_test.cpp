@@ -25,7 +25,7 @@ auto Tie(const WindBlockMsg& m) {
 }
 auto Tie(const PlantOutputMsg& m) {
   return std::tie(m.k, m.t_publish_ns, m.disp_m, m.vel_mps, m.accel_mps2, m.applied_force_n,
-                  m.stroke_m, m.actuator_mode);
+                  m.t_s, m.twin_accel_mps2, m.stroke_m, m.actuator_mode);
 }
 auto Tie(const MeasurementMsg& m) {
   return std::tie(m.k, m.t_plant_ns, m.t_publish_ns, m.disp_m, m.vel_mps, m.accel_mps2,
@@ -39,7 +39,7 @@ auto Tie(const PlantStateMsg& m) {
   return std::tie(m.k, m.t_s, m.applied_force_n, m.disp_m, m.vel_mps, m.accel_mps2);
 }
 auto Tie(const HeartbeatMsg& m) {
-  return std::tie(m.service, m.pid, m.seq, m.t_ns, m.state, m.detail, m.k, m.samples_in,
+  return std::tie(m.service, m.host, m.pid, m.seq, m.t_ns, m.state, m.detail, m.k, m.samples_in,
                   m.samples_out, m.rejected, m.late, m.lost, m.deadline_missed, m.loop_allocations,
                   m.overruns, m.latency_p50_us, m.latency_p99_us, m.latency_max_us, m.top_accel_mps2,
                   m.force_n, m.mode);
@@ -169,7 +169,9 @@ struct Case<PlantOutputMsg> {
   static constexpr const char* kTopic = kPlantOutputTopic;
   static constexpr const char* kWriter = profile::kLoopWriter;
   static constexpr const char* kReader = profile::kLoopReader;
-  static PlantOutputMsg Sample() { return {123456789012ull, -42, 0.01, -0.2, 3.5, -1234.5, 0.07, 3}; }
+  static PlantOutputMsg Sample() {
+    return {123456789012ull, -42, 0.01, -0.2, 3.5, -1234.5, 123456.789, -7.25, 0.07, 3};
+  }
 };
 template <>
 struct Case<MeasurementMsg> {
@@ -200,7 +202,7 @@ struct Case<HeartbeatMsg> {
   static constexpr const char* kWriter = profile::kStatusWriter;
   static constexpr const char* kReader = profile::kStatusReader;
   static HeartbeatMsg Sample() {
-    return {"sensor", 4242, 17, 123456, ServiceState::kRunning, "all matched", 1000, 1001, 1002, 3,
+    return {"sensor", "roof-1", 4242, 17, 123456, ServiceState::kRunning, "all matched", 1000, 1001, 1002, 3,
             4,        5,    6,  0,  2, 210.5, 480.25, 990.0, -0.125, 1234.5, 2};
   }
 };

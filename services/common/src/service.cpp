@@ -20,6 +20,12 @@ std::atomic<bool> g_stop{false};
 
 void OnSignal(int) { g_stop.store(true); }
 
+std::string HostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "unknown";
+  return name;
+}
+
 }  // namespace
 
 int ParseOptions(int argc, char** argv, ServiceOptions& o) {
@@ -76,6 +82,7 @@ HeartbeatPublisher::HeartbeatPublisher(transport::Participant& p, std::string se
     : writer_(p.MakeWriter<transport::HeartbeatMsg>(transport::kHeartbeatTopic,
                                                     transport::profile::kStatusWriter)),
       service_(std::move(service)),
+      host_(HostName()),
       counters_(counters),
       period_(period),
       thread_([this] { Run(); }) {}
@@ -90,6 +97,7 @@ void HeartbeatPublisher::PublishNow() {
   std::lock_guard<std::mutex> lock(mutex_);
   transport::HeartbeatMsg m;
   m.service = service_;
+  m.host = host_;
   m.pid = static_cast<std::uint32_t>(getpid());
   m.seq = ++seq_;
   m.t_ns = rt::MonotonicNs();

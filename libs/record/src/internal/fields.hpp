@@ -25,6 +25,8 @@ void Fields(M& m, V&& v) {
   v("vel_mps", m.vel_mps);
   v("accel_mps2", m.accel_mps2);
   v("applied_force_n", m.applied_force_n);
+  v("t_s", m.t_s);
+  v("twin_accel_mps2", m.twin_accel_mps2);
   v("stroke_m", m.stroke_m);
   v("actuator_mode", m.actuator_mode);
 }
@@ -58,6 +60,7 @@ template <typename M, typename V>
 requires Is<M, transport::HeartbeatMsg>
 void Fields(M& m, V&& v) {
   v("service", m.service);
+  v("host", m.host);
   v("pid", m.pid);
   v("seq", m.seq);
   v("t_ns", m.t_ns);

@@ -120,6 +120,9 @@ class PlantLoop {
 
   std::uint64_t k() const { return k_; }
   const sim::PlantState& state() const { return state_; }
+  /// The uncontrolled twin's top-floor acceleration at the current sample (same building and
+  /// wind, no force), as published beside the output for dashboards.
+  double twin_accel_mps2() const { return plant_.Output(twin_).accel_mps2; }
   const sim::Plant& plant() const { return plant_; }
   const safety::ActuatorGuard& guard() const { return guard_; }
   const sim::CommandLedger& ledger() const { return ledger_; }

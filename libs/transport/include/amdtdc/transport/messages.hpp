@@ -41,6 +41,8 @@ struct PlantOutputMsg {
   double vel_mps = 0.0;           ///< top-floor velocity at t_k
   double accel_mps2 = 0.0;        ///< top-floor acceleration sampled at t_k
   double applied_force_n = 0.0;   ///< actuator force acting at the acceleration sample
+  double t_s = 0.0;               ///< simulated time of sample k (k × the control period)
+  double twin_accel_mps2 = 0.0;   ///< the uncontrolled twin's top-floor acceleration at t_k
   double stroke_m = 0.0;          ///< AMD stroke (0 until the AMD hardware model exists)
   std::uint8_t actuator_mode = 0; ///< the actuator guard's mode (safety::Mode)
 };
@@ -86,9 +88,22 @@ enum class ServiceState : std::uint8_t {
   kFailed = 4,
 };
 
+/// "starting", "ready", "running", "finished", "failed" (as `amdtdc ctl status` prints them).
+inline const char* ServiceStateName(ServiceState s) {
+  switch (s) {
+    case ServiceState::kStarting: return "starting";
+    case ServiceState::kReady: return "ready";
+    case ServiceState::kRunning: return "running";
+    case ServiceState::kFinished: return "finished";
+    case ServiceState::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
 /// Every service publishes one of these every 100 ms (keyed by service).
 struct HeartbeatMsg {
   std::string service;            ///< "plant", "sensor", ...
+  std::string host;               ///< host name it runs on
   std::uint32_t pid = 0;
   std::uint64_t seq = 0;
   std::int64_t t_ns = 0;
@@ -171,6 +186,17 @@ enum class EventKind : std::uint8_t {
   kFault = 2,       ///< a fault was injected (fault-injection runs only)
   kInfo = 3,        ///< anything else worth a line in the record
 };
+
+/// "alarm", "transition", "fault", "info".
+inline const char* EventKindName(EventKind k) {
+  switch (k) {
+    case EventKind::kAlarm: return "alarm";
+    case EventKind::kTransition: return "transition";
+    case EventKind::kFault: return "fault";
+    case EventKind::kInfo: return "info";
+  }
+  return "unknown";
+}
 
 /// Something that happened, from any service (reliable; the record of a run's safety story).
 struct EventMsg {

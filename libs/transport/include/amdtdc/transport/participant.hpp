@@ -27,7 +27,8 @@ inline constexpr const char* kLoopReader = "loop_reader";
 inline constexpr const char* kLoopWriterLockstep = "loop_writer_lockstep";
 inline constexpr const char* kLoopReaderLockstep = "loop_reader_lockstep";
 inline constexpr const char* kMonitorReader = "monitor_reader";  ///< dashboards, launcher: never push back
-inline constexpr const char* kRecorderLoopReader = "recorder_loop_reader";  ///< every loop sample, never push back
+/// Every loop sample, never push back: the recorder, the dashboard (a deep best-effort history).
+inline constexpr const char* kRecorderLoopReader = "recorder_loop_reader";
 inline constexpr const char* kWindWriter = "wind_writer";
 inline constexpr const char* kWindReader = "wind_reader";
 inline constexpr const char* kStatusWriter = "status_writer";  ///< heartbeat, status: TRANSIENT_LOCAL

@@ -116,6 +116,7 @@ class HeartbeatPublisher {
   void Run();
   std::unique_ptr<transport::Writer<transport::HeartbeatMsg>> writer_;
   std::string service_;
+  std::string host_;
   Counters& counters_;
   std::chrono::milliseconds period_;
   std::uint64_t seq_ = 0;
