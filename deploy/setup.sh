@@ -9,8 +9,11 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libyaml-cpp-dev libcli11-dev
   gnuplot-nox rt-tests
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  nlohmann-json3-dev
+  nlohmann-json3-dev libsodium-dev libboost-dev libssl-dev
+  chromium
 )
+# Node.js and npm come with the machine image; Debian's, where they do not.
+command -v npm >/dev/null || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -21,6 +24,15 @@ if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+# The dashboard page's packages (uPlot) and its test clients, exactly as web/package-lock.json
+# pins them; again only when the lock file changed since the last install.
+stamp=web/node_modules/.amdtdc-lock.sha256
+if [[ ! -f "$stamp" ]] || ! sha256sum --status -c "$stamp" 2>/dev/null; then
+  echo "setup: npm ci in web/"
+  (cd web && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+  sha256sum web/package-lock.json >"$stamp"
 fi
 
 werror=OFF

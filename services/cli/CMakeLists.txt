@@ -10,6 +10,7 @@ add_executable(amdtdc
   cmd_launch.cpp
   cmd_record.cpp
   cmd_ctl.cpp
+  cmd_dashboard_user.cpp
   cmd_campaign.cpp
   launch_process.cpp
   launch_faults.cpp
@@ -18,6 +19,7 @@ target_link_libraries(amdtdc PRIVATE amdtdc::report amdtdc::sim amdtdc::transpor
   spdlog::spdlog
   CLI11::CLI11)
 target_link_libraries(amdtdc PRIVATE amdtdc::record amdtdc::faults amdtdc::loop)
+target_link_libraries(amdtdc PRIVATE amdtdc::dashboard)
 target_compile_definitions(amdtdc PRIVATE AMDTDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ProcessGroup on programs from /bin: it starts processes, hence integration.
@@ -25,3 +27,10 @@ amdtdc_add_test(NAME launch_process_test LABEL integration
   SOURCES tests/launch_process_test.cpp launch_process.cpp
   LIBS amdtdc::common)
 target_include_directories(launch_process_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# amdtdc dashboard-user run as a user runs it, on real files.
+amdtdc_add_test(NAME dashboard_user_test LABEL integration
+  SOURCES tests/dashboard_user_test.cpp
+  LIBS amdtdc::dashboard amdtdc::common)
+target_include_directories(dashboard_user_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(dashboard_user_test amdtdc)

@@ -86,6 +86,8 @@ struct LaunchOptions {
   bool figures = true;
   std::vector<std::string> external;  ///< services started elsewhere (another host)
   bool record = false;     ///< also run amdtdc-recorder into OUT/recording
+  std::string dashboard;   ///< HOST:PORT: also run amdtdc-dashboard there (docs/dashboard.md)
+  std::string dashboard_users;  ///< its operators file (amdtdc dashboard-user add)
   bool standby = false;    ///< also run a hot-standby controller
   bool arm = true;         ///< arm the supervisor when the loop starts (else: amdtdc ctl arm)
   std::vector<std::string> faults;  ///< --fault SPEC, repeatable (realtime only)
@@ -109,6 +111,14 @@ struct CtlOptions {
   double timeout_s = 3.0;
 };
 
+struct DashboardUserOptions {
+  std::string action;  ///< add, list, remove
+  std::string name;
+  std::string role;    ///< add: operator or viewer
+  std::string users;   ///< the users file
+  bool replace = false;  ///< add: replace a user of that name
+};
+
 struct RecordingCsvOptions {
   std::string dir;  ///< a folder amdtdc-recorder wrote
   std::string out;  ///< empty: dir
@@ -125,6 +135,8 @@ struct ReplayOptions {
 int Simulate(const SimulateOptions& o);
 /// Operator's console to the supervisor (cmd_ctl.cpp).
 int Ctl(const CtlOptions& o);
+/// The dashboard's users file: add (password from stdin), list, remove (cmd_dashboard_user.cpp).
+int DashboardUser(const DashboardUserOptions& o);
 /// Every fault of docs/safety.md in realtime, one launch each, with its bounds (cmd_campaign.cpp).
 int FaultCampaign(const CampaignOptions& o);
 /// Starts the five services as processes, runs them, writes the results (cmd_launch.cpp).

@@ -79,6 +79,11 @@ int main(int argc, char** argv) {
   launch->add_flag("!--no-figures", lo.figures, "skip the PNG figures");
   launch->add_flag("--record", lo.record,
                    "also record every loop and status topic with amdtdc-recorder into OUT/recording");
+  launch->add_option("--dashboard", lo.dashboard,
+                     "also serve the supervisory dashboard on HOST:PORT, e.g. 127.0.0.1:8080");
+  launch->add_option("--dashboard-users", lo.dashboard_users,
+                     "the dashboard's operators file (amdtdc dashboard-user add)")
+      ->check(CLI::ExistingFile);
   launch->add_flag("--standby", lo.standby,
                    "also run a hot-standby controller that takes over if the primary dies");
   launch->add_flag("!--no-arm", lo.arm,
@@ -100,6 +105,22 @@ int main(int argc, char** argv) {
   ctl->add_option("--domain", co.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
   ctl->add_option("--timeout", co.timeout_s, "seconds to wait for the supervisor (default 3)")
       ->check(CLI::PositiveNumber);
+
+  amdtdc::cli::DashboardUserOptions duo;
+  auto* dashboard_user = app.add_subcommand(
+      "dashboard-user", "the dashboard's operators and viewers: add, list, remove (a users file)");
+  dashboard_user->require_subcommand(1);
+  auto* du_add = dashboard_user->add_subcommand(
+      "add", "add a user; the password is read from stdin (prompted without echo on a terminal)");
+  du_add->add_option("name", duo.name, "user name: 1 to 64 of A-Z a-z 0-9 . _ -")->required();
+  du_add->add_option("--role", duo.role, "operator (may arm, safe, resume) or viewer")->required();
+  du_add->add_flag("--replace", duo.replace, "replace a user of that name");
+  auto* du_list = dashboard_user->add_subcommand("list", "the users and their roles");
+  auto* du_remove = dashboard_user->add_subcommand("remove", "remove a user");
+  du_remove->add_option("name", duo.name, "user name")->required();
+  for (CLI::App* sub : {du_add, du_list, du_remove}) {
+    sub->add_option("--users", duo.users, "the users file (add creates it)")->required();
+  }
 
   amdtdc::cli::RecordingCsvOptions rco;
   auto* recording_csv = app.add_subcommand(
@@ -201,6 +222,10 @@ int main(int argc, char** argv) {
     if (*recording_csv) return amdtdc::cli::RecordingCsv(rco);
     if (*replay) return amdtdc::cli::Replay(rpo);
     if (*ctl) return amdtdc::cli::Ctl(co);
+    if (*dashboard_user) {
+      duo.action = *du_add ? "add" : *du_list ? "list" : "remove";
+      return amdtdc::cli::DashboardUser(duo);
+    }
     if (*campaign) return amdtdc::cli::FaultCampaign(cao);
   } catch (const amdtdc::InputError& e) {
     std::fprintf(stderr, "amdtdc: error: %s\n", e.what());
