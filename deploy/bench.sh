@@ -8,8 +8,10 @@
 #                          the offline simulation of the same scenario and duration
 #   deploy/bench.sh tall   step time and plant memory against n (dense, modal, 10 modes), the
 #                          tower-76 preset's reduced model against the full one, and both the
-#                          tower and the paper preset in realtime, interleaved (TALL_RUNS pairs,
-#                          default 3, of TALL_SECONDS, default 60)
+#                          tower and the paper preset in realtime, interleaved ABBA (TALL_RUNS
+#                          runs of each, default 4, of TALL_SECONDS, default 60)
+#   deploy/bench.sh dashboard  realtime runs with the dashboard attached, with 0 and with 20
+#                          WebSocket clients (2 never read), ABBA (DASHBOARD_SECONDS, default 60)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
@@ -141,10 +143,13 @@ tall() {
     --no-figures >/dev/null 2>&1
   build/bin/amdtdc simulate --config deploy/scenarios/tower-76.yaml --set building.modes=76 \
     --out "$out/full" --no-figures >/dev/null 2>&1
-  # Interleaved, so that a noisy stretch of the host falls on both presets alike.
-  local runs="${TALL_RUNS:-3}"
+  # Interleaved in ABBA order, so that a noisy stretch of the host, and whatever the run before
+  # leaves behind, falls on both presets alike.
+  local runs="${TALL_RUNS:-4}" order
   for i in $(seq 1 "$runs"); do
-    for p in tower-76 paper-5dof; do
+    order="tower-76 paper-5dof"
+    ((i % 2 == 0)) && order="paper-5dof tower-76"
+    for p in $order; do
       build/bin/amdtdc launch --config "deploy/scenarios/$p.yaml" --mode realtime \
         --duration "$seconds" --no-figures --domain 95 --out "$out/rt-$p-$i" >/dev/null 2>&1 || true
     done
@@ -194,6 +199,71 @@ PY
   rm -rf "$out"
 }
 
+# The dashboard under load: realtime runs of the paper preset with the dashboard attached, with 0
+# and with 20 WebSocket clients (2 of which never read), in ABBA order. Targets: loop latency
+# p50 and p99 within 5 % of the runs without clients, late commands within run-to-run noise,
+# the dashboard at most 25 % of one core, its memory bounded.
+dashboard() {
+  local seconds="${DASHBOARD_SECONDS:-60}" out port clients
+  out=$(mktemp -d)
+  for i in 1 2 3 4; do
+    clients=0
+    ((i == 2 || i == 3)) && clients=20
+    port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+    build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
+      --duration "$seconds" --no-figures --domain 94 --out "$out/run-$i" \
+      --dashboard "127.0.0.1:$port" >"$out/launch-$i.log" 2>&1 &
+    local launch=$!
+    if ((clients > 0)); then
+      until curl -s -o /dev/null "http://127.0.0.1:$port/healthz"; do sleep 0.2; done
+      node bench/dashboard_load.mjs --url "ws://127.0.0.1:$port" --clients "$clients" --stalled 2 \
+        --seconds "$((seconds - 5))" --out "$out/load-$i.json" >/dev/null
+    fi
+    wait "$launch" || true
+  done
+  python3 - "$out" "$seconds" <<'PY'
+import json, sys
+out, seconds = sys.argv[1], float(sys.argv[2])
+rows = {0: [], 20: []}
+print("| run | clients | latency p50 | latency p99 | late commands | dashboard CPU (of one core) | dashboard peak RSS | frames to each reading client |")
+print("|---|---|---|---|---|---|---|---|")
+for i in (1, 2, 3, 4):
+    clients = 20 if i in (2, 3) else 0
+    try:
+        s = json.load(open(f"{out}/run-{i}/summary.json"))
+    except (OSError, ValueError):
+        print(f"| {i} | {clients} | run failed | | | | | |"); continue
+    d = next((p for p in s["processes"] if p["name"] == "dashboard"), None)
+    lat = s["loop"]["latency_us"]
+    cpu = d["cpu_s"] / s["run_wall_time_s"] if d else float("nan")
+    frames = "—"
+    if clients:
+        load = json.load(open(f"{out}/load-{i}.json"))
+        frames = f"{load['reading_min_frames']}–{load['reading_max_frames']}"
+    rows[clients].append((lat["p50"], lat["p99"], s["loop"]["late_commands"], cpu,
+                          d["peak_resident_mb"] if d else float("nan")))
+    print(f"| {i} | {clients} | {lat['p50']:.0f} µs | {lat['p99']:.0f} µs | {s['loop']['late_commands']} | "
+          f"{100 * cpu:.1f} % | {d['peak_resident_mb'] if d else float('nan'):.1f} MB | {frames} |")
+if len(rows[0]) == 2 and len(rows[20]) == 2:
+    mean = lambda xs: sum(xs) / len(xs)
+    p50 = mean([r[0] for r in rows[20]]) / mean([r[0] for r in rows[0]]) - 1
+    p99 = mean([r[1] for r in rows[20]]) / mean([r[1] for r in rows[0]]) - 1
+    late0 = [r[2] for r in rows[0]]; late20 = [r[2] for r in rows[20]]
+    noise = max(late0) - min(late0)
+    late_ok = mean(late20) <= max(late0) + noise
+    cpu = max(r[3] for r in rows[20]); rss = max(r[4] for r in rows[20])
+    ok = abs(p50) <= 0.05 and abs(p99) <= 0.05 and late_ok and cpu <= 0.25
+    print(f"\nwith 20 clients: latency p50 {100 * p50:+.1f} %, p99 {100 * p99:+.1f} %; late commands "
+          f"{mean(late20):.0f} against {min(late0)}–{max(late0)} without; dashboard ≤ {100 * cpu:.1f} % "
+          f"of one core, ≤ {rss:.1f} MB: {'met' if ok else 'NOT met'}")
+else:
+    print("\nsome runs failed: NOT met")
+print("Targets: p50 and p99 within 5 % of the runs without clients; late commands no more than the "
+      "runs without clients plus their spread; dashboard ≤ 25 % of one core.")
+PY
+  rm -rf "$out"
+}
+
 {
   echo
   echo "## $(date -u '+%Y-%m-%d %H:%M UTC') — \`deploy/bench.sh $what\`"
@@ -205,6 +275,7 @@ PY
     loop) loop ;;
     mainjob) mainjob ;;
     tall) tall ;;
-    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop, mainjob or tall" >&2; exit 2 ;;
+    dashboard) dashboard ;;
+    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop, mainjob, tall or dashboard" >&2; exit 2 ;;
   esac
 } | tee -a bench/RESULTS.md

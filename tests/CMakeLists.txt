@@ -43,3 +43,15 @@ amdtdc_add_test(NAME recorder_realtime_test LABEL timing SERIAL
   SOURCES recorder_realtime_test.cpp
   LIBS amdtdc::common)
 add_dependencies(recorder_realtime_test ${AMDTDC_SERVICES} amdtdc-recorder)
+
+# The dashboard against real runs, with the official Foxglove client and with Debian's chromium
+# (tests/web; npm packages from web/package-lock.json). The browser test claims times (SAFE
+# within 1 s of the click): alone, like the other timing tests.
+add_test(NAME DashboardProtocol
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/web/dashboard_test.sh protocol ${CMAKE_BINARY_DIR}/bin
+    ${CMAKE_BINARY_DIR}/test-out/dashboard-protocol)
+set_tests_properties(DashboardProtocol PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME DashboardBrowser
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/web/dashboard_test.sh e2e ${CMAKE_BINARY_DIR}/bin
+    ${CMAKE_BINARY_DIR}/test-out/dashboard-browser)
+set_tests_properties(DashboardBrowser PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 300)

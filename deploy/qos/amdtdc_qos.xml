@@ -319,8 +319,8 @@
     -->
     <data_reader profile_name="recorder_loop_reader">
       <topic>
-        <!-- Deep: the recorder's taker runs at normal priority beside the SCHED_FIFO loop and
-             may be descheduled for a while; lockstep bursts thousands of samples a second.
+        <!-- Deep: the recorder's and the dashboard's takers run at normal priority beside the
+             SCHED_FIFO loop and may be descheduled for a while; lockstep bursts thousands of samples a second.
              4096 samples = 4 s of realtime or ~0.5 s of lockstep before the oldest is
              overwritten (the recorder counts that as missing_k in index.json). -->
         <historyQos>

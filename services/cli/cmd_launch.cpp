@@ -167,10 +167,21 @@ std::vector<std::string> StartServices(const LaunchOptions& o, const fs::path& d
     }
     group.Start(s, args, (logs / (s + ".log")).string(), exe);
   }
+  if (!o.dashboard.empty()) {
+    // Watches the run and leaves with it; not a loop service, so nothing waits for it to match.
+    std::vector<std::string> args = {"--domain", std::to_string(o.domain), "--listen",
+                                     o.dashboard, "--exit-on-stop"};
+    if (!o.dashboard_users.empty()) {
+      args.push_back("--users");
+      args.push_back(fs::absolute(o.dashboard_users).string());
+    }
+    group.Start("dashboard", args, (logs / "dashboard.log").string(), {}, true);
+  }
   std::printf("started %zu processes on domain %d (%s, %g s): ", group.children().size(),
               o.domain, o.mode.c_str(), o.duration_s);
   for (const auto& c : group.children()) std::printf("amdtdc-%s[%d] ", c.name.c_str(), c.pid);
   std::printf("\n");
+  if (!o.dashboard.empty()) std::printf("dashboard: http://%s/\n", o.dashboard.c_str());
   std::fflush(stdout);
   return services;
 }

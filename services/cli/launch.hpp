@@ -20,6 +20,9 @@ class ProcessGroup {
     std::string exe;       ///< executable name, e.g. "amdtdc-controller"
     std::vector<std::string> args;
     bool expected_exit = false;  ///< ended by an injected fault: not a failure
+    /// Watches the run without being part of it (the dashboard): its end is reported on
+    /// stderr and the run goes on.
+    bool observer = false;
   };
 
   /// What Poll found.
@@ -36,7 +39,7 @@ class ProcessGroup {
   /// Starts EXE_DIR/amdtdc-NAME ARGS... with output to log_file; dies with the launcher.
   /// exe: the executable's name if not amdtdc-NAME. A restarted service's log is appended to.
   void Start(const std::string& name, const std::vector<std::string>& args,
-             const std::string& log_file, const std::string& exe = {});
+             const std::string& log_file, const std::string& exe = {}, bool observer = false);
   /// Reaps children that have ended; returns the first one found that ended since the last
   /// call and was not expected to (see Kill).
   const Child* Reap();

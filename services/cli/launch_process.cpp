@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <deque>
 #include <fstream>
 #include <iterator>
@@ -45,7 +46,8 @@ ProcessGroup::ProcessGroup(std::string exe_dir) : exe_dir_(std::move(exe_dir)) {
 ProcessGroup::~ProcessGroup() { StopAll(2000); }
 
 void ProcessGroup::Start(const std::string& name, const std::vector<std::string>& args,
-                         const std::string& log_file, const std::string& exe_name) {
+                         const std::string& log_file, const std::string& exe_name,
+                         bool observer) {
   const std::string program = exe_name.empty() ? "amdtdc-" + name : exe_name;
   const std::string exe = exe_dir_ + "/" + program;
   const bool again = std::any_of(children_.begin(), children_.end(),
@@ -80,7 +82,7 @@ void ProcessGroup::Start(const std::string& name, const std::vector<std::string>
     execv(exe_path, argv.data());
     _exit(127);
   }
-  children_.push_back(Child{name, pid, true, 0, 0, log_file, program, args, false});
+  children_.push_back(Child{name, pid, true, 0, 0, log_file, program, args, false, observer});
 }
 
 ProcessGroup::Child* ProcessGroup::Find(const std::string& name) {
@@ -119,6 +121,13 @@ const ProcessGroup::Child* ProcessGroup::Reap() {
       c.running = false;
       if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);
       if (WIFSIGNALED(status)) c.signal = WTERMSIG(status);
+      if (c.observer && !c.expected_exit) {
+        c.expected_exit = true;
+        std::fprintf(stderr, "\namdtdc: %s (pid %d) ended (%s %d); the run goes on without it "
+                     "(%s)\n", c.exe.c_str(), static_cast<int>(c.pid),
+                     c.signal ? "signal" : "exit code", c.signal ? c.signal : c.exit_code,
+                     c.log_file.c_str());
+      }
       if (!first && !c.expected_exit) first = &c;
     }
   }
