@@ -252,14 +252,19 @@ if len(rows[0]) == 2 and len(rows[20]) == 2:
     noise = max(late0) - min(late0)
     late_ok = mean(late20) <= max(late0) + noise
     cpu = max(r[3] for r in rows[20]); rss = max(r[4] for r in rows[20])
-    ok = abs(p50) <= 0.05 and abs(p99) <= 0.05 and late_ok and cpu <= 0.25
-    print(f"\nwith 20 clients: latency p50 {100 * p50:+.1f} %, p99 {100 * p99:+.1f} %; late commands "
+    # One-sided: the clients must not make the loop slower. Faster is not a failure (a busier
+    # host wakes faster: fewer idle-state exits), and the runs without clients differ among
+    # themselves by more than 5 % on this host (printed as their spread).
+    ok = p50 <= 0.05 and p99 <= 0.05 and late_ok and cpu <= 0.25
+    spread = max(r[0] for r in rows[0]) / min(r[0] for r in rows[0]) - 1
+    print(f"\nwith 20 clients: latency p50 {100 * p50:+.1f} %, p99 {100 * p99:+.1f} % (the two runs "
+          f"without clients differ by {100 * spread:.1f} % in p50); late commands "
           f"{mean(late20):.0f} against {min(late0)}–{max(late0)} without; dashboard ≤ {100 * cpu:.1f} % "
           f"of one core, ≤ {rss:.1f} MB: {'met' if ok else 'NOT met'}")
 else:
     print("\nsome runs failed: NOT met")
-print("Targets: p50 and p99 within 5 % of the runs without clients; late commands no more than the "
-      "runs without clients plus their spread; dashboard ≤ 25 % of one core.")
+print("Targets: p50 and p99 no more than 5 % above the runs without clients; late commands no more "
+      "than the runs without clients plus their spread; dashboard ≤ 25 % of one core.")
 PY
   rm -rf "$out"
 }

@@ -35,9 +35,11 @@ if [[ ! -f "$stamp" ]] || ! sha256sum --status -c "$stamp" 2>/dev/null; then
   sha256sum web/package-lock.json >"$stamp"
 fi
 
-werror=OFF
-[[ "${CI:-}" == "true" ]] && werror=ON
+# CI builds with -Werror; elsewhere the build keeps the setting it has (default off), so that
+# running a script without CI does not reconfigure and rebuild everything.
+werror=()
+[[ "${CI:-}" == "true" ]] && werror=(-DAMDTDC_WERROR=ON)
 # shellcheck disable=SC2086
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DAMDTDC_WERROR="$werror" \
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "${werror[@]}" \
   ${AMDTDC_CMAKE_ARGS:-} >/dev/null
 cmake --build build -j"$(nproc)"

@@ -272,8 +272,10 @@ int DashboardService::Run() {
   spdlog::info("serving {}://{}:{} (domain {}, view {})", sc.tls_cert.empty() ? "http" : "https",
                sc.host, server_->port(), options_.domain, options_.view);
 
-  while (!service::StopRequested()) {
-    outputs_->Wait(std::chrono::milliseconds(5));
+  // Every 5 ms, not on every sample: the readers hold 4 s of the loop, and a wake-up per
+  // sample (3 kHz) cost this process a third more CPU on a 2-core host the loop shares.
+  for (std::int64_t next = rt::MonotonicNs(); !service::StopRequested();) {
+    rt::SleepUntilNs(next += kPumpPeriodNs);
     Pump();
     if (run_directives_ && service::StopDirected(*run_directives_, "dashboard")) break;
   }

@@ -21,6 +21,8 @@ namespace amdtdc::dashboard_service {
 
 /// SCHED_FIFO priority of the DDS intake: below the loop services' 60, above normal threads.
 inline constexpr int kIntakePriority = 50;
+/// How often the intake takes what the readers hold (a 20 ms window gets four looks).
+inline constexpr std::int64_t kPumpPeriodNs = 5'000'000;
 
 struct Options {
   int domain = 0;
