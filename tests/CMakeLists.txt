@@ -50,7 +50,9 @@ add_dependencies(recorder_realtime_test ${AMDTDC_SERVICES} amdtdc-recorder)
 add_test(NAME DashboardProtocol
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/web/dashboard_test.sh protocol ${CMAKE_BINARY_DIR}/bin
     ${CMAKE_BINARY_DIR}/test-out/dashboard-protocol)
-set_tests_properties(DashboardProtocol PROPERTIES LABELS integration TIMEOUT 300)
+# Alone: it checks that no plant sample was lost on the way, which a second lockstep run
+# competing for the two cores could make false without any fault of the dashboard's.
+set_tests_properties(DashboardProtocol PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
 add_test(NAME DashboardBrowser
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/web/dashboard_test.sh e2e ${CMAKE_BINARY_DIR}/bin
     ${CMAKE_BINARY_DIR}/test-out/dashboard-browser)

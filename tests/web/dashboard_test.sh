@@ -18,7 +18,14 @@ root="$(cd "$here/../.." && pwd)"
 rm -rf "$out"
 mkdir -p "$out"
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-domain=$((100 + RANDOM % 100))
+# A domain no other test uses now: the same lock files as UniqueDomain (tests/test_util.hpp),
+# held (fd 9) until this script and its children have exited.
+for ((i = 0, d = RANDOM % 200; i < 200; i++, d = (d + 1) % 200)); do
+  domain=$((20 + d))
+  exec 9>"/tmp/amdtdc-test-domain-$domain.lock"
+  flock -n 9 && break
+  exec 9>&-
+done
 launch_pid=""
 cleanup() { [[ -n "$launch_pid" ]] && kill "$launch_pid" 2>/dev/null || true; }
 trap cleanup EXIT
