@@ -1,7 +1,6 @@
 // amdtdc-dashboard: the supervisory dashboard of a running system (docs/dashboard.md). One DDS
 // participant reads the loop, status and event topics (one reader each, shared by every client)
 // and serves the page and the Foxglove WebSocket protocol on one port.
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -39,26 +38,19 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  auto logger = spdlog::stderr_color_mt("dashboard");
-  logger->set_pattern("[%H:%M:%S.%e] [dashboard] [%^%l%$] %v");
-  spdlog::set_default_logger(logger);
-  service::InstallStopHandlers();
-  // The DDS side (the readers' receive threads and the intake loop) at SCHED_FIFO below the
-  // loop services (60): at normal priority the FIFO loop starved it in lockstep until its
-  // socket buffers overflowed and three samples in four never arrived. Its readers are best
-  // effort, so it can never slow a loop writer down; the web server's threads run at normal
-  // priority (DashboardService::Run).
-  if (const auto r = rt::EnableRealtime(dashboard_service::kIntakePriority); !r.warnings.empty()) {
-    spdlog::warn("{}", r.warnings);
-  }
-  try {
+  service::ServiceOptions as_service;
+  as_service.name = "dashboard";
+  return service::RunService(as_service, [&] {
+    // The DDS side (the readers' receive threads and the intake loop) at SCHED_FIFO below the
+    // loop services (60): at normal priority the FIFO loop starved it in lockstep until its
+    // socket buffers overflowed and three samples in four never arrived. Its readers are best
+    // effort, so it can never slow a loop writer down; the web server's threads run at normal
+    // priority (DashboardService::Run).
+    if (const auto r = rt::EnableRealtime(dashboard_service::kIntakePriority);
+        !r.warnings.empty()) {
+      spdlog::warn("{}", r.warnings);
+    }
     dashboard_service::DashboardService service(o);
     return service.Run();
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "amdtdc-dashboard: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "amdtdc-dashboard: failed: %s\n", e.what());
-    return 1;
-  }
+  });
 }

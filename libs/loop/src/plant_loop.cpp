@@ -36,7 +36,8 @@ PlantLoop::PlantLoop(const sim::SimSetup& setup, const PlantLoopConfig& config,
       period_ns_(std::llround(setup.dt_s * 1e9)),
       t0_ns_(t0_ns),
       guard_clock_(t0_ns),
-      reported_mode_(guard_.mode()) {
+      reported_mode_(guard_.mode()),
+      twin_accel_mps2_(plant_.Output(twin_).accel_mps2) {
   if (config.realtime) {
     parts_ = plant_.MakePartialSteps(setup.building, config.resolution_levels);
     units_ = parts_.units();
@@ -204,7 +205,8 @@ void PlantLoop::Watch(std::int64_t now_ns, bool on_time) {
   // a force of kilonewtons moves the acceleration by force / floor mass at once, which is no
   // divergence.
   plant_.Step(twin_, 0.0, wind_, nullptr);
-  twin_envelope_mps2_ = std::max(twin_envelope_mps2_, std::abs(plant_.Output(twin_).accel_mps2));
+  twin_accel_mps2_ = plant_.Output(twin_).accel_mps2;
+  twin_envelope_mps2_ = std::max(twin_envelope_mps2_, std::abs(twin_accel_mps2_));
   const double bound = config_.divergence_factor * std::max(twin_envelope_mps2_, 0.05);
   const bool closed = Engaged(guard_.mode());
   if (!closed) settled_from_k_ = k_ + static_cast<std::uint64_t>(std::llround(1.0 / setup_.dt_s));

@@ -122,7 +122,7 @@ class PlantLoop {
   const sim::PlantState& state() const { return state_; }
   /// The uncontrolled twin's top-floor acceleration at the current sample (same building and
   /// wind, no force), as published beside the output for dashboards.
-  double twin_accel_mps2() const { return plant_.Output(twin_).accel_mps2; }
+  double twin_accel_mps2() const { return twin_accel_mps2_; }
   const sim::Plant& plant() const { return plant_; }
   const safety::ActuatorGuard& guard() const { return guard_; }
   const sim::CommandLedger& ledger() const { return ledger_; }
@@ -165,6 +165,7 @@ class PlantLoop {
   std::uint64_t wind_missing_ = 0, wind_missing_seen_ = 0;
   std::uint64_t saturated_seen_ = 0, saturated_run_ = 0;
   std::uint64_t diverging_run_ = 0, settled_from_k_ = 0;
+  double twin_accel_mps2_;  ///< the twin's output at the current sample (the divergence check's)
   double twin_envelope_mps2_ = 0.0;
   // Samples whose command was not there by the end of their period: the last few, to tell a
   // stalling command stream (delay, drops) from the host's rare stall.
