@@ -10,8 +10,9 @@
 #                          tower-76 preset's reduced model against the full one, and both the
 #                          tower and the paper preset in realtime, interleaved ABBA (TALL_RUNS
 #                          runs of each, default 4, of TALL_SECONDS, default 60)
-#   deploy/bench.sh dashboard  realtime runs with the dashboard attached, with 0 and with 20
-#                          WebSocket clients (2 never read), ABBA (DASHBOARD_SECONDS, default 60)
+#   deploy/bench.sh dashboard  one realtime run with the dashboard attached, in alternating phases
+#                          with 20 WebSocket clients (2 never read) and with none
+#                          (DASHBOARD_SECONDS, default 130; DASHBOARD_PHASE, default 8)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
@@ -199,72 +200,105 @@ PY
   rm -rf "$out"
 }
 
-# The dashboard under load: realtime runs of the paper preset with the dashboard attached, with 0
-# and with 20 WebSocket clients (2 of which never read), in ABBA order. Targets: loop latency
-# p50 and p99 within 5 % of the runs without clients, late commands within run-to-run noise,
-# the dashboard at most 25 % of one core, its memory bounded.
+# The dashboard under load: one realtime run of the paper preset with the dashboard attached,
+# in alternating phases of 8 s with 20 WebSocket clients (2 of which never read) and with none.
+# Phases of one run, not separate runs: separate runs of the same loop differ by more than the
+# 5 % to be judged on this host. Targets: loop latency p50 and p99 with clients within 5 % of
+# the phases without beside them (either way; the median over the phases), late commands within the spread of the phases without, the
+# dashboard at most 25 % of one core, its memory bounded.
 dashboard() {
-  local seconds="${DASHBOARD_SECONDS:-60}" out port clients
+  local seconds="${DASHBOARD_SECONDS:-130}" phase="${DASHBOARD_PHASE:-8}" out port launch pid
   out=$(mktemp -d)
-  for i in 1 2 3 4; do
-    clients=0
-    ((i == 2 || i == 3)) && clients=20
-    port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-    build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
-      --duration "$seconds" --no-figures --domain 94 --out "$out/run-$i" \
-      --dashboard "127.0.0.1:$port" >"$out/launch-$i.log" 2>&1 &
-    local launch=$!
-    if ((clients > 0)); then
-      until curl -s -o /dev/null "http://127.0.0.1:$port/healthz"; do sleep 0.2; done
-      node bench/dashboard_load.mjs --url "ws://127.0.0.1:$port" --clients "$clients" --stalled 2 \
-        --seconds "$((seconds - 5))" --out "$out/load-$i.json" >/dev/null
-    fi
-    wait "$launch" || true
+  port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
+    --duration "$seconds" --no-figures --domain 94 --out "$out/run" \
+    --dashboard "127.0.0.1:$port" >"$out/launch.log" 2>&1 &
+  launch=$!
+  until curl -s -o /dev/null "http://127.0.0.1:$port/healthz"; do
+    kill -0 "$launch" 2>/dev/null || { echo "bench dashboard: the run failed:"; tail "$out/launch.log"; return 1; }
+    sleep 0.2
   done
-  python3 - "$out" "$seconds" <<'PY'
-import json, sys
-out, seconds = sys.argv[1], float(sys.argv[2])
-rows = {0: [], 20: []}
-print("| run | clients | latency p50 | latency p99 | late commands | dashboard CPU (of one core) | dashboard peak RSS | frames to each reading client |")
-print("|---|---|---|---|---|---|---|---|")
-for i in (1, 2, 3, 4):
-    clients = 20 if i in (2, 3) else 0
-    try:
-        s = json.load(open(f"{out}/run-{i}/summary.json"))
-    except (OSError, ValueError):
-        print(f"| {i} | {clients} | run failed | | | | | |"); continue
-    d = next((p for p in s["processes"] if p["name"] == "dashboard"), None)
-    lat = s["loop"]["latency_us"]
-    cpu = d["cpu_s"] / s["run_wall_time_s"] if d else float("nan")
-    frames = "—"
-    if clients:
-        load = json.load(open(f"{out}/load-{i}.json"))
-        frames = f"{load['reading_min_frames']}–{load['reading_max_frames']}"
-    rows[clients].append((lat["p50"], lat["p99"], s["loop"]["late_commands"], cpu,
-                          d["peak_resident_mb"] if d else float("nan")))
-    print(f"| {i} | {clients} | {lat['p50']:.0f} µs | {lat['p99']:.0f} µs | {s['loop']['late_commands']} | "
-          f"{100 * cpu:.1f} % | {d['peak_resident_mb'] if d else float('nan'):.1f} MB | {frames} |")
-if len(rows[0]) == 2 and len(rows[20]) == 2:
-    mean = lambda xs: sum(xs) / len(xs)
-    p50 = mean([r[0] for r in rows[20]]) / mean([r[0] for r in rows[0]]) - 1
-    p99 = mean([r[1] for r in rows[20]]) / mean([r[1] for r in rows[0]]) - 1
-    late0 = [r[2] for r in rows[0]]; late20 = [r[2] for r in rows[20]]
-    noise = max(late0) - min(late0)
-    late_ok = mean(late20) <= max(late0) + noise
-    cpu = max(r[3] for r in rows[20]); rss = max(r[4] for r in rows[20])
-    # One-sided: the clients must not make the loop slower. Faster is not a failure (a busier
-    # host wakes faster: fewer idle-state exits), and the runs without clients differ among
-    # themselves by more than 5 % on this host (printed as their spread).
-    ok = p50 <= 0.05 and p99 <= 0.05 and late_ok and cpu <= 0.25
-    spread = max(r[0] for r in rows[0]) / min(r[0] for r in rows[0]) - 1
-    print(f"\nwith 20 clients: latency p50 {100 * p50:+.1f} %, p99 {100 * p99:+.1f} % (the two runs "
-          f"without clients differ by {100 * spread:.1f} % in p50); late commands "
-          f"{mean(late20):.0f} against {min(late0)}–{max(late0)} without; dashboard ≤ {100 * cpu:.1f} % "
-          f"of one core, ≤ {rss:.1f} MB: {'met' if ok else 'NOT met'}")
+  pid=$(python3 - "127.0.0.1:$port" <<'PY'
+import os, sys
+for d in os.listdir("/proc"):
+    try: argv = open(f"/proc/{d}/cmdline", "rb").read().split(b"\0")
+    except OSError: continue
+    if argv[0].endswith(b"amdtdc-dashboard") and sys.argv[1].encode() in argv: print(d)
+PY
+)
+  node bench/dashboard_load.mjs --url "ws://127.0.0.1:$port" --clients 20 --stalled 2 \
+    --seconds "$((seconds - 2 * phase))" --phase "$phase" ${pid:+--pid "$pid"} \
+    --out "$out/load.json" >/dev/null
+  wait "$launch" || true
+  python3 - "$out" <<'PY'
+import csv, json, math, sys
+out = sys.argv[1]
+try:
+    s = json.load(open(f"{out}/run/summary.json")); load = json.load(open(f"{out}/load.json"))
+except (OSError, ValueError) as e:
+    print(f"the run failed ({e}): NOT met"); sys.exit(0)
+guard = 1.0  # s dropped at each edge of a phase: clients connecting and leaving
+rows = list(csv.DictReader(open(f"{out}/run/plant/plant.csv")))
+t_end = float(rows[-1]["t_s"])
+late = {int(r["k"]): float(r["latency_us"]) for r in csv.DictReader(open(f"{out}/run/plant/late.csv"))}
+on = [p for p in load["phases"] if p["clients_connected"] > 0 and p["t_first_s"] is not None]
+spans = []  # (clients, t_from, t_to, phase)
+for i, p in enumerate(on):
+    spans.append((20, p["t_first_s"] + guard, p["t_last_s"] - guard, p))
+    nxt = on[i + 1]["t_first_s"] if i + 1 < len(on) else min(p["t_last_s"] + load["phase_s"], t_end)
+    spans.append((0, p["t_last_s"] + guard, nxt - guard, None))
+def pct(xs, q):
+    xs = sorted(xs); return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else math.nan
+stats = []
+for clients, a, b, p in spans:
+    if b - a < 3: continue
+    lat, n_late, n_lost = [], 0, 0
+    for r in rows:
+        t = float(r["t_s"])
+        if t < a or t >= b: continue
+        l = float(r["latency_us"]); k = int(r["k"])
+        if l >= 0: lat.append(l)
+        elif k in late: lat.append(late[k]); n_late += 1
+        else: n_lost += 1
+    cpu = p["cpu_s"] / (p["ended_s"] - p["started_s"]) if p and p.get("cpu_s") is not None else None
+    stats.append(dict(clients=clients, a=a, b=b, lat=lat, late=n_late / (b - a), lost=n_lost / (b - a), cpu=cpu, p=p))
+print("| phase (simulated time) | clients | samples | latency p50 | latency p99 | late commands /s | lost /s | dashboard CPU (of one core) | frames to each reading client |")
+print("|---|---|---|---|---|---|---|---|---|")
+for x in stats:
+    frames = f"{x['p']['reading_min_frames']}–{x['p']['reading_max_frames']}" if x["p"] else "—"
+    cpu = f"{100 * x['cpu']:.1f} %" if x["cpu"] is not None else "—"
+    print(f"| {x['a']:.1f}–{x['b']:.1f} s | {x['clients']} | {len(x['lat'])} | {pct(x['lat'], .5):.0f} µs | "
+          f"{pct(x['lat'], .99):.0f} µs | {x['late']:.2f} | {x['lost']:.2f} | {cpu} | {frames} |")
+w = [x for x in stats if x["clients"]]; wo = [x for x in stats if not x["clients"]]
+d = next((p for p in s["processes"] if p["name"] == "dashboard"), None)
+# Each phase with clients against the phases without on either side of it; the median of those
+# ratios, so that one noisy stretch of the host (it has them, 10 s long) does not decide alone.
+pairs = []
+for i, x in enumerate(stats):
+    nb = [y for y in stats[max(0, i - 1):i + 2] if not y["clients"] and y["lat"]]
+    if x["clients"] and x["lat"] and nb:
+        ref50 = sum(pct(y["lat"], .5) for y in nb) / len(nb); ref99 = sum(pct(y["lat"], .99) for y in nb) / len(nb)
+        pairs.append((pct(x["lat"], .5) / ref50 - 1, pct(x["lat"], .99) / ref99 - 1))
+median = lambda xs: sorted(xs)[len(xs) // 2] if len(xs) % 2 else sum(sorted(xs)[len(xs) // 2 - 1:len(xs) // 2 + 1]) / 2
+if len(pairs) >= 3 and len(wo) >= 2 and d:
+    p50 = median([a for a, _ in pairs]); p99 = median([b for _, b in pairs])
+    pool = lambda xs: [l for x in xs for l in x["lat"]]
+    pooled50 = pct(pool(w), .5) / pct(pool(wo), .5) - 1; pooled99 = pct(pool(w), .99) / pct(pool(wo), .99) - 1
+    late_w = sum(x["late"] for x in w) / len(w); late_wo = [x["late"] for x in wo]
+    late_ok = late_w <= max(late_wo) + (max(late_wo) - min(late_wo))
+    cpus = [x["cpu"] for x in w if x["cpu"] is not None]
+    cpu = max(cpus) if cpus else math.nan
+    rss = d["peak_resident_mb"]
+    ok = abs(p50) <= 0.05 and abs(p99) <= 0.05 and late_ok and cpu <= 0.25
+    print(f"\nwith 20 clients against the phases without beside them (median of {len(pairs)}): latency p50 "
+          f"{100 * p50:+.1f} %, p99 {100 * p99:+.1f} % (pooled over all phases: {100 * pooled50:+.1f} %, "
+          f"{100 * pooled99:+.1f} %); late commands {late_w:.2f}/s against {min(late_wo):.2f}–{max(late_wo):.2f}/s "
+          f"without; dashboard ≤ {100 * cpu:.1f} % of one core, peak {rss:.1f} MB over the run: "
+          f"{'met' if ok else 'NOT met'}")
 else:
-    print("\nsome runs failed: NOT met")
-print("Targets: p50 and p99 no more than 5 % above the runs without clients; late commands no more "
-      "than the runs without clients plus their spread; dashboard ≤ 25 % of one core.")
+    print("\ntoo few phases (the run stopped early?): NOT met")
+print("Targets: p50 and p99 with clients within 5 % of the phases without beside them (median over the phases); late commands no more than the "
+      "phases without plus their spread; dashboard ≤ 25 % of one core.")
 PY
   rm -rf "$out"
 }
