@@ -1,9 +1,9 @@
-add_library(amdtdc_service common/src/service.cpp)
+add_library(amdtdc_service common/src/service.cpp common/src/site_participant.cpp)
 add_library(amdtdc::service ALIAS amdtdc_service)
 target_include_directories(amdtdc_service PUBLIC common/include)
 target_link_libraries(amdtdc_service
-  PUBLIC amdtdc::transport amdtdc::config amdtdc::safety amdtdc::common spdlog::spdlog
-  PRIVATE CLI11::CLI11)
+  PUBLIC amdtdc::transport amdtdc::config amdtdc::safety amdtdc::site amdtdc::common spdlog::spdlog
+  PRIVATE amdtdc::security CLI11::CLI11)
 
 # amdtdc_add_service(NAME name SOURCES ...): one executable amdtdc-NAME per process.
 function(amdtdc_add_service)

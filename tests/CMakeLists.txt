@@ -57,3 +57,16 @@ add_test(NAME DashboardBrowser
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/web/dashboard_test.sh e2e ${CMAKE_BINARY_DIR}/bin
     ${CMAKE_BINARY_DIR}/test-out/dashboard-browser)
 set_tests_properties(DashboardBrowser PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 300)
+
+# A site over three network namespaces (tests/site): the loop across hosts, and a link outage.
+# Root only (namespaces); skipped with a message otherwise. Realtime: alone.
+foreach(case loop link)
+  string(SUBSTRING ${case} 0 1 first)
+  string(TOUPPER ${first} first)
+  string(SUBSTRING ${case} 1 -1 rest)
+  add_test(NAME Site${first}${rest}
+    COMMAND ${CMAKE_COMMAND} -E env AMDTDC=${CMAKE_BINARY_DIR}/bin/amdtdc
+      python3 ${PROJECT_SOURCE_DIR}/tests/site/site_test.py ${case})
+  set_tests_properties(Site${first}${rest} PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 240
+    SKIP_RETURN_CODE 77)
+endforeach()

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "amdtdc/common/csv.hpp"
@@ -21,13 +22,13 @@
 #include "launch.hpp"
 #include "launch_faults.hpp"
 #include "launch_results.hpp"
+#include "launch_site.hpp"
 
 namespace amdtdc::cli {
 namespace {
 
 namespace fs = std::filesystem;
 using transport::ServiceState;
-const char* const kCoreServices[] = {"wind", "plant", "sensor", "controller", "supervisor"};
 
 std::atomic<int> g_signal{0};
 void OnSignal(int s) { g_signal.store(s); }
@@ -50,13 +51,19 @@ struct Heard {
   }
 };
 
-std::string Missing(const Heard& heard, const std::vector<std::string>& services, int domain,
+std::string Missing(const Heard& heard, const Placement& place, int domain,
                     const fs::path& logs) {
   std::string out;
-  for (const std::string& s : services) {
+  for (const std::string& s : place.services) {
     std::string item;
     auto it = heard.last.find(s);
-    if (it == heard.last.end()) {
+    const std::string host = place.HostOf(s);
+    if (it == heard.last.end() && !host.empty() && host != place.host) {
+      const site::Host* h = place.site->FindHost(host);
+      item = "amdtdc-" + s + " on host " + host + " (" + h->address + ") sent no heartbeat on " +
+             "domain " + std::to_string(domain) + " (is `amdtdc launch --site ... --host " + host +
+             "` running there? see its logs/" + s + ".log)";
+    } else if (it == heard.last.end()) {
       item = "amdtdc-" + s + " sent no heartbeat on domain " + std::to_string(domain) +
              " (see " + (logs / (s + ".log")).string() + ")";
     } else if (!heard.Ready(s)) {
@@ -108,6 +115,10 @@ Prepared Prepare(const LaunchOptions& o) {
     throw InputError("--duration " + std::to_string(o.duration_s) +
                      ": longer than the wind load in wind.csv");
   }
+  if (!o.site.empty() && !o.faults.empty()) {
+    throw InputError("--fault with --site: inject faults on one host (a site's faults are its "
+                     "links and hosts: see docs/deploy.md)");
+  }
   if (std::find(o.external.begin(), o.external.end(), "plant") != o.external.end()) {
     throw InputError("--external plant: the plant must run here, its record makes the results");
   }
@@ -134,9 +145,9 @@ Prepared Prepare(const LaunchOptions& o) {
   return p;
 }
 
-/// Starts every service that runs here; returns the names of all the run's services.
-std::vector<std::string> StartServices(const LaunchOptions& o, const fs::path& dir,
-                                       const fs::path& logs, ProcessGroup& group) {
+/// Starts every service that runs here.
+void StartServices(const LaunchOptions& o, const Placement& place, const fs::path& dir,
+                   const fs::path& logs, ProcessGroup& group) {
   std::vector<std::string> common = {"--config", fs::absolute(o.scenario.config).string(),
                                      "--domain", std::to_string(o.domain),
                                      "--mode",   o.mode,
@@ -146,11 +157,9 @@ std::vector<std::string> StartServices(const LaunchOptions& o, const fs::path& d
     common.push_back(s);
   }
   if (o.scenario.allow_unstable) common.push_back("--allow-unstable");
-  std::vector<std::string> services(std::begin(kCoreServices), std::end(kCoreServices));
-  if (o.standby) services.push_back("controller-standby");
-  if (o.record) services.push_back("recorder");
-  for (const std::string& s : services) {
-    if (std::find(o.external.begin(), o.external.end(), s) != o.external.end()) continue;
+  const std::vector<std::string> site_args = place.ServiceArgs();
+  common.insert(common.end(), site_args.begin(), site_args.end());
+  for (const std::string& s : place.here) {
     std::vector<std::string> args = common;
     std::string exe;
     if (s == "plant") {
@@ -167,29 +176,32 @@ std::vector<std::string> StartServices(const LaunchOptions& o, const fs::path& d
     }
     group.Start(s, args, (logs / (s + ".log")).string(), exe);
   }
-  if (!o.dashboard.empty()) {
+  if (!place.dashboard_listen.empty()) {
     // Watches the run and leaves with it; not a loop service, so nothing waits for it to match.
     std::vector<std::string> args = {"--domain", std::to_string(o.domain), "--listen",
-                                     o.dashboard, "--exit-on-stop"};
+                                     place.dashboard_listen, "--exit-on-stop"};
+    args.insert(args.end(), site_args.begin(), site_args.end());
     if (!o.dashboard_users.empty()) {
       args.push_back("--users");
       args.push_back(fs::absolute(o.dashboard_users).string());
     }
     group.Start("dashboard", args, (logs / "dashboard.log").string(), {}, true);
   }
-  std::printf("started %zu processes on domain %d (%s, %g s): ", group.children().size(),
-              o.domain, o.mode.c_str(), o.duration_s);
+  std::printf("started %zu processes on domain %d (%s, %g s%s%s): ", group.children().size(),
+              o.domain, o.mode.c_str(), o.duration_s, place.site ? ", host " : "",
+              place.host.c_str());
   for (const auto& c : group.children()) std::printf("amdtdc-%s[%d] ", c.name.c_str(), c.pid);
   std::printf("\n");
-  if (!o.dashboard.empty()) std::printf("dashboard: http://%s/\n", o.dashboard.c_str());
+  if (!place.dashboard_listen.empty()) {
+    std::printf("dashboard: http://%s/\n", place.dashboard_listen.c_str());
+  }
   std::fflush(stdout);
-  return services;
 }
 
 /// The launcher's endpoints on the run's domain.
 struct LauncherEndpoints {
-  explicit LauncherEndpoints(int domain, bool follow_outputs)
-      : participant({domain, "amdtdc-launch", {}}),
+  LauncherEndpoints(const transport::ParticipantOptions& options, bool follow_outputs)
+      : participant(options),
         heartbeats(participant.MakeReader<transport::HeartbeatMsg>(
             transport::kHeartbeatTopic, transport::profile::kStatusReader)),
         statuses(participant.MakeReader<transport::StatusMsg>(transport::kStatusTopic,
@@ -213,27 +225,35 @@ struct LauncherEndpoints {
   std::unique_ptr<transport::Reader<transport::EventMsg>> events_in;
   std::unique_ptr<transport::Writer<transport::EventMsg>> events_out;
   std::unique_ptr<transport::Reader<transport::PlantOutputMsg>> outputs;
+  /// A site's member hosts report on it at the end (the coordinator reads, the others write).
+  std::unique_ptr<transport::Reader<transport::EventMsg>> reports_in;
+  std::unique_ptr<transport::Writer<transport::EventMsg>> reports_out;
 };
 
 /// Orchestration of one run: the process group, the endpoints, and the steps of a launch.
 class Orchestra {
  public:
-  Orchestra(const LaunchOptions& o, const Prepared& p, ProcessGroup& group, FaultRun& faults,
-            const fs::path& logs)
-      : o_(o), p_(p), group_(group), faults_(faults), logs_(logs),
-        ep_(o.domain, faults.active()) {}
+  Orchestra(const LaunchOptions& o, const Prepared& p, const Placement& place,
+            ProcessGroup& group, FaultRun& faults, const fs::path& logs)
+      : o_(o), p_(p), place_(place), group_(group), faults_(faults), logs_(logs),
+        ep_(place.LauncherParticipant(o.domain), faults.active()) {
+    if (place.site) {
+      ep_.reports_in = ep_.participant.MakeReader<transport::EventMsg>(
+          transport::kHostReportTopic, transport::profile::kEventReader);
+    }
+  }
 
   /// 0 when every service reported ready; else the exit code (a user's signal).
-  int Discover(const std::vector<std::string>& services) {
+  int Discover() {
     const auto t0 = std::chrono::steady_clock::now();
     while (true) {
       if (const int s = CheckChildren()) return 128 + s;
       heard_.Take(*ep_.heartbeats);
-      if (Missing(heard_, services, o_.domain, logs_).empty()) break;
+      if (Missing(heard_, place_, o_.domain, logs_).empty()) break;
       if (Seconds(t0) > o_.discovery_timeout_s) {
         Fail("discovery timed out after " +
              std::to_string(static_cast<int>(o_.discovery_timeout_s)) +
-             " s: " + Missing(heard_, services, o_.domain, logs_));
+             " s: " + Missing(heard_, place_, o_.domain, logs_));
       }
       ep_.heartbeats->Wait(std::chrono::milliseconds(50));
     }
@@ -321,6 +341,30 @@ class Orchestra {
     facts.last = heard_.last;
   }
 
+  /// A site: every other host's report (host name → JSON), waiting up to timeout_s for them.
+  std::map<std::string, std::string> CollectReports(double timeout_s) {
+    std::map<std::string, std::string> reports;
+    const std::vector<std::string> hosts = place_.OtherHosts();
+    const auto t0 = std::chrono::steady_clock::now();
+    transport::EventMsg e;
+    while (reports.size() < hosts.size() && Seconds(t0) < timeout_s && g_signal.load() == 0) {
+      while (ep_.reports_in->Take(e)) {
+        const std::string prefix = "launcher-";
+        if (e.code == "host_report" && e.source.rfind(prefix, 0) == 0) {
+          reports[e.source.substr(prefix.size())] = e.detail;
+        }
+      }
+      ep_.reports_in->Wait(std::chrono::milliseconds(100));
+    }
+    for (const std::string& h : hosts) {
+      if (!reports.count(h)) {
+        std::fprintf(stderr, "amdtdc: host %s sent no report within %.0f s: its processes are "
+                     "missing from summary.json\n", h.c_str(), timeout_s);
+      }
+    }
+    return reports;
+  }
+
  private:
   double startup_s_ = 0.0;  ///< services started → every one ready (set up and matched)
   [[noreturn]] void Fail(const std::string& why) {
@@ -342,6 +386,7 @@ class Orchestra {
 
   const LaunchOptions& o_;
   const Prepared& p_;
+  const Placement& place_;
   ProcessGroup& group_;
   FaultRun& faults_;
   fs::path logs_;
@@ -350,10 +395,111 @@ class Orchestra {
   transport::DirectiveMsg start_;
 };
 
+/// A site host without the supervisor: runs its services until the coordinator's STOP, then
+/// reports to the coordinator (and, if the plant ran here, writes the run's results).
+class Member {
+ public:
+  Member(const LaunchOptions& o, const Prepared& p, const Placement& place, ProcessGroup& group)
+      : o_(o), p_(p), place_(place), group_(group),
+        ep_(place.LauncherParticipant(o.domain), false) {
+    ep_.reports_out = ep_.participant.MakeWriter<transport::EventMsg>(
+        transport::kHostReportTopic, transport::profile::kEventWriter);
+    directives_ = ep_.participant.MakeReader<transport::DirectiveMsg>(
+        transport::kDirectiveTopic, transport::profile::kDirectiveReader);
+  }
+
+  /// 0, or the exit code of a user's signal. Throws when a service died or no START came.
+  int Run(RunFacts& facts) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<std::chrono::steady_clock::time_point> started;
+    const std::string coordinator = place_.site->Coordinator().name;
+    std::printf("waiting for START from the coordinating host %s (%s)\n", coordinator.c_str(),
+                place_.site->Coordinator().address.c_str());
+    std::fflush(stdout);
+    while (true) {
+      const ProcessGroup::Ended e = group_.Poll(g_signal);
+      if (e.user_signal) {
+        group_.StopAll(3000);
+        std::fprintf(stderr, "amdtdc: stopped by signal %d; this host's services stopped\n",
+                     e.user_signal);
+        return 128 + e.user_signal;
+      }
+      if (e.died) Fail(Died(*e.died));
+      heard_.Take(*ep_.heartbeats);
+      transport::DirectiveMsg d;
+      bool stop = false;
+      while (directives_->Take(d)) {
+        if (d.kind == transport::DirectiveKind::kStart && !started) {
+          started = std::chrono::steady_clock::now();
+          facts.startup_s = Seconds(t0);
+          std::printf("START from %s after %.2f s; running\n", coordinator.c_str(),
+                      facts.startup_s);
+          std::fflush(stdout);
+        }
+        if (d.kind == transport::DirectiveKind::kStop && (d.target == "*" || d.target.empty())) {
+          stop = true;
+        }
+      }
+      if (stop) break;
+      if (!started && Seconds(t0) > o_.discovery_timeout_s + 10) {
+        Fail("no START from the coordinating host " + coordinator + " within " +
+             std::to_string(static_cast<int>(o_.discovery_timeout_s + 10)) +
+             " s: is `amdtdc launch --site ... --host " + coordinator + "` running there?");
+      }
+      if (started && o_.mode == "realtime" && Seconds(*started) > o_.duration_s + 60) {
+        Fail("no STOP from " + coordinator + " " + std::to_string(o_.duration_s + 60) +
+             " s after START");
+      }
+      ep_.heartbeats->Wait(std::chrono::milliseconds(50));
+    }
+    facts.run_wall_s = started ? Seconds(*started) : 0.0;
+    for (const auto& c : group_.children()) {
+      if (!c.running) continue;
+      facts.peak_rss_mb[c.name] = ProcessGroup::PeakResidentMb(c.pid);
+      facts.cpu_s[c.name] = ProcessGroup::CpuSeconds(c.pid);
+    }
+    if (!group_.WaitAll(5000)) group_.StopAll(3000);
+    heard_.Take(*ep_.heartbeats);
+    facts.last = heard_.last;
+    for (const auto& c : group_.children()) {
+      if (!c.expected_exit && (c.exit_code != 0 || c.signal != 0)) Fail(Died(c));
+    }
+    return 0;
+  }
+
+  /// The report to the coordinator; its reliable writer is given time to deliver it.
+  void Report(const RunFacts& facts, const fs::path& summary) {
+    transport::EventMsg e;
+    e.source = "launcher-" + place_.host;
+    e.seq = 1;
+    e.t_ns = rt::MonotonicNs();
+    e.code = "host_report";
+    e.detail = HostReportJson(place_, group_, facts, summary);
+    ep_.reports_out->Write(e);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& why) {
+    group_.StopAll(3000);
+    throw std::runtime_error(why);
+  }
+  const LaunchOptions& o_;
+  const Prepared& p_;
+  const Placement& place_;
+  ProcessGroup& group_;
+  LauncherEndpoints ep_;
+  std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
+  Heard heard_;
+};
+
 }  // namespace
 
-int Launch(const LaunchOptions& o) {
+int Launch(const LaunchOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
+  const Placement place = PlaceServices(options);
+  LaunchOptions o = options;
+  if (place.site) o.domain = place.site->domain;
   const Prepared p = Prepare(o);
   FaultRun fault_run(p.faults, p.setup.dt_s);
   fault_run.ExportToChildren();
@@ -362,6 +508,7 @@ int Launch(const LaunchOptions& o) {
   const fs::path logs = dir / "logs";
   PrepareOutDir(logs);
   fs::remove(dir / "plant" / "plant.csv");
+  fs::remove(dir / "summary.json");
 
   struct sigaction sa {};
   sa.sa_handler = OnSignal;
@@ -370,15 +517,29 @@ int Launch(const LaunchOptions& o) {
   sigaction(SIGTERM, &sa, nullptr);
 
   ProcessGroup group;
-  const std::vector<std::string> services = StartServices(o, dir, logs, group);
+  StartServices(o, place, dir, logs, group);
   RunFacts facts;
   facts.dir = dir;
   facts.t_start = t_start;
+  const bool plant_here =
+      std::find(place.here.begin(), place.here.end(), "plant") != place.here.end();
+  if (!place.coordinator) {
+    Member member(o, p, place, group);
+    if (const int rc = member.Run(facts)) return rc;
+    int rc = 0;
+    if (plant_here) rc = WriteLaunchResults(o, p.scenario, p.setup, group, facts, fault_run);
+    member.Report(facts, plant_here ? dir / "summary.json" : fs::path());
+    std::printf("host %s: reported to %s; done\n", place.host.c_str(),
+                place.site->Coordinator().name.c_str());
+    return rc;
+  }
+  std::map<std::string, std::string> reports;
   {
-    Orchestra run(o, p, group, fault_run, logs);
-    if (const int rc = run.Discover(services)) return rc;
+    Orchestra run(o, p, place, group, fault_run, logs);
+    if (const int rc = run.Discover()) return rc;
     if (const int rc = run.Run(facts)) return rc;
     run.Stop(facts);
+    if (place.site) reports = run.CollectReports(30.0);
   }
   if (fault_run.plant_killed()) {
     const int rc = fault_run.WritePlantLostSummary(dir, o.mode, o.domain);
@@ -391,7 +552,19 @@ int Launch(const LaunchOptions& o) {
     }
     return rc;
   }
-  return WriteLaunchResults(o, p.scenario, p.setup, group, facts, fault_run);
+  int rc = 0;
+  if (plant_here) rc = WriteLaunchResults(o, p.scenario, p.setup, group, facts, fault_run);
+  if (place.site) {
+    JsonWriter events;
+    events.BeginObject();
+    fault_run.WriteTransitions(events);
+    events.EndObject();
+    WriteSiteSummary(dir, place, ProcessesJson(place, group, facts), reports, facts.startup_s,
+                     events.str());
+    std::printf("wrote %s/summary.json with the processes of %zu hosts\n", dir.string().c_str(),
+                reports.size() + 1);
+  }
+  return rc;
 }
 
 }  // namespace amdtdc::cli

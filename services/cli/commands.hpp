@@ -92,6 +92,9 @@ struct LaunchOptions {
   bool arm = true;         ///< arm the supervisor when the loop starts (else: amdtdc ctl arm)
   std::vector<std::string> faults;  ///< --fault SPEC, repeatable (realtime only)
   LaunchReport* report = nullptr;   ///< filled at the end if set
+  /// A deployment over several hosts (docs/deploy.md): start only HOST's services of SITE.
+  std::string site;
+  std::string host;
 };
 
 struct CampaignOptions {
@@ -132,11 +135,30 @@ struct ReplayOptions {
   bool with_directives = false;  ///< also replay directives (they start and stop live services)
 };
 
+struct KeysOptions {
+  std::string action;              ///< init, issue
+  std::string dir;                 ///< the keystore
+  std::string org = "amdtdc";      ///< init: the O of every certificate
+  std::string site;                ///< issue: every identity of this site file
+  std::vector<std::string> identities;  ///< issue: these identities
+  std::string protection;          ///< issue: encrypt or sign; empty: the keystore's (else encrypt)
+};
+/// The DDS Security keystore: init (the CA), issue (identities' enclaves) (cmd_keys.cpp).
+int Keys(const KeysOptions& o);
+
 int Simulate(const SimulateOptions& o);
 /// Operator's console to the supervisor (cmd_ctl.cpp).
 int Ctl(const CtlOptions& o);
 /// The dashboard's users file: add (password from stdin), list, remove (cmd_dashboard_user.cpp).
 int DashboardUser(const DashboardUserOptions& o);
+
+struct SiteOptions {
+  std::string file;
+  std::string host;  ///< check: also that this machine has its address
+  bool json = false;  ///< print the site as JSON (for scripts: the namespace harness)
+};
+/// `amdtdc site check FILE [--host NAME]`: prints the placement, 0; InputError if invalid.
+int SiteCheck(const SiteOptions& o);
 /// Every fault of docs/safety.md in realtime, one launch each, with its bounds (cmd_campaign.cpp).
 int FaultCampaign(const CampaignOptions& o);
 /// Starts the five services as processes, runs them, writes the results (cmd_launch.cpp).

@@ -51,6 +51,9 @@ class FaultRun {
   int WritePlantLostSummary(const std::filesystem::path& dir, const std::string& mode, int domain);
   void PrintTable() const;
   const std::vector<FaultOutcome>& outcomes() const { return outcomes_; }
+  /// summary.json: supervisor.transitions, alarms and events heard (a site's coordinator adds
+  /// them to the plant host's results).
+  void WriteTransitions(JsonWriter& j) const;
   /// Codes of the info events seen (standby_takeover, supervisor_recovered, ...).
   std::vector<std::string> InfoCodes() const;
 
@@ -65,7 +68,6 @@ class FaultRun {
     /// plant stops the simulated clock too.
     std::chrono::steady_clock::time_point stopped_at{};
   };
-  void WriteTransitions(JsonWriter& j) const;
   void WriteFaults(JsonWriter& j) const;
 
   std::vector<Injection> injections_;

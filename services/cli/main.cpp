@@ -95,6 +95,12 @@ int main(int argc, char** argv) {
                      "a service started elsewhere (e.g. on another host): wait for it, do not "
                      "start it (repeatable)")
       ->check(CLI::IsMember({"wind", "plant", "sensor", "controller", "supervisor"}));
+  auto* launch_site = launch->add_option(
+      "--site", lo.site, "a site file: start only this host's services (docs/deploy.md)");
+  launch->add_option("--host", lo.host, "this host's name in the site file")->needs(launch_site);
+  launch_site->needs("--host");
+  launch_site->excludes("--external")->excludes("--dashboard")->excludes("--standby")
+      ->excludes("--record");
 
   amdtdc::cli::CtlOptions co;
   auto* ctl = app.add_subcommand("ctl", "operator's console: status of a running system, arm, "
@@ -122,6 +128,15 @@ int main(int argc, char** argv) {
     sub->add_option("--users", duo.users, "the users file (add creates it)")->required();
   }
 
+  amdtdc::cli::SiteOptions sio;
+  auto* site = app.add_subcommand("site", "a deployment over several hosts (docs/deploy.md)");
+  site->require_subcommand(1);
+  auto* site_check = site->add_subcommand(
+      "check", "validate a site file; with --host, also that this machine has that host's address");
+  site_check->add_option("file", sio.file, "the site file (YAML)")->required();
+  site_check->add_option("--host", sio.host, "the host this machine is");
+  site_check->add_flag("--json", sio.json, "print the site as JSON");
+
   amdtdc::cli::RecordingCsvOptions rco;
   auto* recording_csv = app.add_subcommand(
       "recording-csv", "convert a recording (amdtdc-recorder, launch --record) to CSV files");
@@ -138,6 +153,25 @@ int main(int argc, char** argv) {
   replay->add_flag("--fast", rpo.fast, "no pacing: as fast as possible");
   replay->add_flag("--with-directives", rpo.with_directives,
                    "also replay directives (START/STOP would drive any live services)");
+
+  amdtdc::cli::KeysOptions ko;
+  auto* keys = app.add_subcommand(
+      "keys", "the DDS Security keystore: a CA, and one enclave per identity (docs/security.md)");
+  keys->require_subcommand(1);
+  auto* keys_init = keys->add_subcommand("init", "create the keystore's CA in DIR");
+  keys_init->add_option("--org", ko.org, "organization (O) of every certificate (default amdtdc)");
+  auto* keys_issue = keys->add_subcommand(
+      "issue", "issue identities (key, certificate, signed permissions) into DIR/enclaves; "
+               "re-issuing one replaces its key");
+  keys_issue->add_option("--site", ko.site,
+                         "every identity of this site: its services, launcher-HOST, ctl");
+  keys_issue->add_option("--identity", ko.identities, "an identity to issue (repeatable)");
+  keys_issue->add_option("--protection", ko.protection,
+                         "loop topics encrypt or sign (default: the keystore's, else encrypt)")
+      ->check(CLI::IsMember({"encrypt", "sign"}));
+  for (CLI::App* sub : {keys_init, keys_issue}) {
+    sub->add_option("dir", ko.dir, "the keystore folder")->required();
+  }
 
   amdtdc::cli::CampaignOptions cao;
   auto* campaign = app.add_subcommand(
@@ -222,11 +256,16 @@ int main(int argc, char** argv) {
     if (*recording_csv) return amdtdc::cli::RecordingCsv(rco);
     if (*replay) return amdtdc::cli::Replay(rpo);
     if (*ctl) return amdtdc::cli::Ctl(co);
+    if (*keys) {
+      ko.action = *keys_init ? "init" : "issue";
+      return amdtdc::cli::Keys(ko);
+    }
     if (*dashboard_user) {
       duo.action = *du_add ? "add" : *du_list ? "list" : "remove";
       return amdtdc::cli::DashboardUser(duo);
     }
     if (*campaign) return amdtdc::cli::FaultCampaign(cao);
+    if (*site_check) return amdtdc::cli::SiteCheck(sio);
   } catch (const amdtdc::InputError& e) {
     std::fprintf(stderr, "amdtdc: error: %s\n", e.what());
     return 2;

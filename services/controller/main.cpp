@@ -36,7 +36,7 @@ class ControllerService {
       : o_(o),
         dt_s_(scenario.sim.dt_s),
         source_(o.role == "standby" ? 1 : 0),
-        participant_({o.domain, "amdtdc-" + o.name, o.qos_file}),
+        participant_(service::ParticipantFor(o, "amdtdc-" + o.name)),
         input_(participant_.MakeReader<transport::MeasurementMsg>(
             transport::kMeasurementTopic, service::LoopReaderProfile(o.pacing))),
         output_(participant_.MakeWriter<transport::CommandMsg>(

@@ -74,9 +74,18 @@ class DashboardService::ServerSink : public Sink {
   dashboard::Server* server = nullptr;  ///< while serving
 };
 
+namespace {
+transport::ParticipantOptions ParticipantOptionsOf(const Options& o) {
+  transport::ParticipantOptions p(o.domain, "amdtdc-dashboard", o.qos_file);
+  p.network = o.network;
+  p.security = o.security;
+  return p;
+}
+}  // namespace
+
 DashboardService::DashboardService(Options options)
     : options_(std::move(options)),
-      participant_({options_.domain, "amdtdc-dashboard", options_.qos_file}),
+      participant_(ParticipantOptionsOf(options_)),
       outputs_(participant_.MakeReader<transport::PlantOutputMsg>(
           transport::kPlantOutputTopic, transport::profile::kRecorderLoopReader)),
       measurements_(participant_.MakeReader<transport::MeasurementMsg>(

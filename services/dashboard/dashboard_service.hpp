@@ -33,6 +33,9 @@ struct Options {
   std::vector<std::string> allowed_origins;
   std::filesystem::path web_root;         ///< empty: web/ of this installation
   std::string qos_file;
+  /// In a site (--site, --host): discovery, binding and identity (service::ParticipantFor).
+  transport::NetworkOptions network;
+  transport::SecurityOptions security;
   double ctl_timeout_s = 3.0;             ///< how long an action waits for the supervisor
   bool exit_on_stop = false;              ///< leave with the run (a launcher's STOP directive)
 };

@@ -30,6 +30,10 @@ int main(int argc, char** argv) {
   app.add_option("--ctl-timeout", o.ctl_timeout_s, "seconds an action waits for the supervisor")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  std::string site_file, host;
+  auto* site = app.add_option("--site", site_file, "site file: run as one host of a deployment");
+  app.add_option("--host", host, "this host's name in the site file")->needs(site);
+  site->needs("--host");
   app.add_flag("--exit-on-stop", o.exit_on_stop,
                "exit with the run when a launcher sends STOP (amdtdc launch --dashboard)");
   CLI11_PARSE(app, argc, argv);
@@ -40,7 +44,16 @@ int main(int argc, char** argv) {
 
   service::ServiceOptions as_service;
   as_service.name = "dashboard";
+  as_service.site = site_file;
+  as_service.host = host;
   return service::RunService(as_service, [&] {
+    if (!site_file.empty()) {
+      const transport::ParticipantOptions p =
+          service::ParticipantFor(as_service, "amdtdc-dashboard");
+      o.domain = p.domain;
+      o.network = p.network;
+      o.security = p.security;
+    }
     // The DDS side (the readers' receive threads and the intake loop) at SCHED_FIFO below the
     // loop services (60): at normal priority the FIFO loop starved it in lockstep until its
     // socket buffers overflowed and three samples in four never arrived. Its readers are best

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     const auto rt = amdtdc::rt::EnableRealtime(60);
     if (!rt.warnings.empty()) spdlog::warn("{}", rt.warnings);
     spdlog::info("scenario {}:\n{}", scenario.file.string(), scenario.Describe());
-    amdtdc::transport::Participant participant({o.domain, "amdtdc-plant", o.qos_file});
+    amdtdc::transport::Participant participant(amdtdc::service::ParticipantFor(o, "amdtdc-plant"));
     amdtdc::service::Counters counters;
     amdtdc::plant::PlantService plant(o, setup, scenario.safety, participant, counters);
     amdtdc::service::HeartbeatPublisher heartbeat(participant, o.name, counters);

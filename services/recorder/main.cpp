@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
     // runs it cannot slow a loop writer down. The disk writer thread runs at normal priority.
     const auto r = amdtdc::rt::EnableRealtime(amdtdc::recorder::RecorderPriority(o.pacing));
     if (!r.warnings.empty()) spdlog::warn("{}", r.warnings);
-    amdtdc::transport::Participant participant({o.domain, "amdtdc-recorder", o.qos_file});
+    amdtdc::transport::Participant participant(
+        amdtdc::service::ParticipantFor(o, "amdtdc-recorder"));
     amdtdc::service::Counters counters;
     amdtdc::recorder::RecorderService recorder(o, participant, counters);
     amdtdc::service::HeartbeatPublisher heartbeat(participant, o.name, counters);

@@ -29,7 +29,7 @@ class Supervisor {
       : o_(o),
         dt_s_(s.sim.dt_s),
         safety_(s.safety),
-        participant_({o.domain, "amdtdc-supervisor", o.qos_file}),
+        participant_(service::ParticipantFor(o, "amdtdc-supervisor")),
         heartbeats_(participant_.MakeReader<transport::HeartbeatMsg>(
             transport::kHeartbeatTopic, transport::profile::kStatusReader)),
         outputs_(participant_.MakeReader<transport::PlantOutputMsg>(

@@ -18,7 +18,7 @@ constexpr std::uint32_t kBlockSteps = 100;
 constexpr std::int64_t kLeadSteps = 1000;
 
 int RunWind(const service::ServiceOptions& o, const sim::SimSetup& setup, std::uint64_t steps) {
-  transport::Participant participant({o.domain, "amdtdc-wind", o.qos_file});
+  transport::Participant participant(service::ParticipantFor(o, "amdtdc-wind"));
   auto writer = participant.MakeWriter<transport::WindBlockMsg>(transport::kWindTopic,
                                                                 transport::profile::kWindWriter);
   auto directives = participant.MakeReader<transport::DirectiveMsg>(

@@ -3,6 +3,9 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <cmath>
 #include <system_error>
 
 #include "participant_impl.hpp"
@@ -16,6 +19,65 @@ namespace {
 // Fast DDS maps domain d to UDP ports 7400 + 250 d + ...: above 232 they pass 65535.
 constexpr int kMaxDomain = 232;
 constexpr const char* kQosFileName = "amdtdc_qos.xml";
+
+// Initial peers: every announcement goes to each host's ports of participant ids
+// 0..kPeersPerHost-1, present or not (each absent one costs the host an ICMP reply). A host
+// runs at most the five services, the standby, the recorder, the dashboard, its launcher and
+// an operator's ctl or replay: 12.
+constexpr std::uint32_t kPeersPerHost = 12;
+
+namespace rtps = eprosima::fastdds::rtps;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+Locator_t Udp4(const std::string& address) {
+  Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  l.port = 0;  // Fast DDS fills in the well-known port of each participant
+  IPLocator::setIPv4(l, address);
+  return l;
+}
+
+/// Unicast only, bound to this host's address, discovery sent to every host of the site.
+void ApplyNetwork(const NetworkOptions& n, dds::DomainParticipantQos& qos) {
+  auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  for (const auto& t : qos.transport().user_transports) {
+    if (auto u = std::dynamic_pointer_cast<rtps::UDPv4TransportDescriptor>(t)) *udp = *u;
+  }
+  udp->maxInitialPeersRange = kPeersPerHost;
+  if (!n.bind_address.empty()) udp->interfaceWhiteList = {n.bind_address};
+  qos.transport().user_transports = {udp};
+  qos.transport().use_builtin_transports = false;
+  auto& wire = qos.wire_protocol();
+  auto& builtin = wire.builtin;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  wire.default_multicast_locator_list.clear();
+  wire.default_unicast_locator_list.clear();
+  if (!n.bind_address.empty()) {
+    builtin.metatrafficUnicastLocatorList.push_back(Udp4(n.bind_address));
+    wire.default_unicast_locator_list.push_back(Udp4(n.bind_address));
+  }
+  for (const std::string& peer : n.peers) builtin.initialPeersList.push_back(Udp4(peer));
+  if (n.lease_s > 0) {
+    auto duration = [](double s) {
+      const auto sec = static_cast<std::int32_t>(std::floor(s));
+      const auto ns = static_cast<std::uint32_t>(std::llround((s - sec) * 1e9));
+      return eprosima::fastrtps::Duration_t(sec, ns);
+    };
+    builtin.discovery_config.leaseDuration = duration(n.lease_s);
+    builtin.discovery_config.leaseDuration_announcementperiod = duration(n.lease_s / 4);
+  }
+}
+
+bool HasProperty(const dds::DomainParticipantQos& qos, const std::string& name,
+                 const std::string& value) {
+  for (const auto& p : qos.properties().properties()) {
+    if (p.name() == name && p.value() == value) return true;
+  }
+  return false;
+}
 
 std::filesystem::path ExistingOrEmpty(const std::filesystem::path& p) {
   std::error_code ec;
@@ -107,11 +169,33 @@ Participant::Participant(const ParticipantOptions& options) : impl_(std::make_un
                          p.qos_file.string() + ": check AMDTDC_QOS_FILE");
   }
   qos.name(p.name);
+  if (!options.network.empty()) ApplyNetwork(options.network, qos);
+  for (const auto& [name, value] : options.security.properties) {
+    qos.properties().properties().emplace_back(name, value);
+  }
   p.participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain), qos);
+  if (p.participant == nullptr && !options.security.empty()) {
+    throw TransportError("secured DDS " + p.Describe() + " could not be created: Fast DDS " +
+                         "refused its identity, permissions or governance (it logged why); " +
+                         "check the keystore with `amdtdc keys issue` and that the " +
+                         "certificates come from the site's CA");
+  }
   if (p.participant == nullptr) {
     throw TransportError("DDS " + p.Describe() + " could not be created from profile '" +
                          profile::kParticipant + "' in " + p.qos_file.string() +
                          ": check its transport and discovery settings (Fast DDS logged why)");
+  }
+  // Fast DDS falls back to no security without an error if its properties were lost on the
+  // way (FASTDDS_NOTES pitfall 8): check what the participant really runs with.
+  if (!options.security.empty()) {
+    const dds::DomainParticipantQos& in_effect = p.participant->get_qos();
+    for (const auto& [name, value] : options.security.properties) {
+      if (HasProperty(in_effect, name, value)) continue;
+      dds::DomainParticipantFactory::get_instance()->delete_participant(p.participant);
+      p.participant = nullptr;
+      throw TransportError("DDS " + p.Describe() + " was created without its security " +
+                           "property " + name + ": refusing to run unsecured");
+    }
   }
   p.publisher = p.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   p.subscriber = p.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);

@@ -12,6 +12,7 @@
 
 #include "amdtdc/common/error.hpp"
 #include "amdtdc/common/realtime.hpp"
+#include "amdtdc/service/site_participant.hpp"
 
 namespace amdtdc::service {
 namespace {
@@ -20,7 +21,10 @@ std::atomic<bool> g_stop{false};
 
 void OnSignal(int) { g_stop.store(true); }
 
+std::string g_site_host;  // the site's name for this host, once ParseOptions has seen --host
+
 std::string HostName() {
+  if (!g_site_host.empty()) return g_site_host;
   char name[256] = {};
   if (gethostname(name, sizeof name - 1) != 0 || name[0] == '\0') return "unknown";
   return name;
@@ -45,13 +49,24 @@ int ParseOptions(int argc, char** argv, ServiceOptions& o) {
   app.add_option("--role", o.role, "controller: primary or standby (hot standby)")
       ->check(CLI::IsMember({"primary", "standby"}));
   app.add_flag("--armed", o.armed, "plant: the actuator starts ACTIVE at START (else STANDBY)");
+  auto* site = app.add_option("--site", o.site, "site file: run as one host of a deployment");
+  app.add_option("--host", o.host, "this host's name in the site file")->needs(site);
+  site->needs("--host");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  g_site_host = o.host;
   o.pacing = mode == "lockstep" ? Pacing::kLockstep : Pacing::kRealtime;
   return -1;
+}
+
+transport::ParticipantOptions ParticipantFor(const ServiceOptions& o,
+                                             const std::string& participant) {
+  if (o.site.empty()) return {o.domain, participant, o.qos_file};
+  const site::Site s = site::LoadSite(o.site);
+  return SiteParticipantOptions(s, site::RequireHost(s, o.host), participant, o.name, o.qos_file);
 }
 
 config::Scenario LoadScenario(const ServiceOptions& o) {

@@ -21,6 +21,9 @@ inline constexpr const char* kHeartbeatTopic = "amdtdc/heartbeat";
 inline constexpr const char* kStatusTopic = "amdtdc/status";
 inline constexpr const char* kDirectiveTopic = "amdtdc/directive";
 inline constexpr const char* kEventTopic = "amdtdc/event";
+/// A site's per-host launchers report to the coordinating one at the end of a run (EventMsg,
+/// code "host_report", detail: JSON; docs/deploy.md).
+inline constexpr const char* kHostReportTopic = "amdtdc/host_report";
 
 /// A block of the wind load: forces on every floor for `count` consecutive steps from
 /// `first_k`. forces_n is row-major, `columns` values per step (1: the same on every floor).

@@ -6,6 +6,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "amdtdc/transport/messages.hpp"
 
@@ -39,7 +41,33 @@ inline constexpr const char* kEventWriter = "event_writer";  ///< alarms, transi
 inline constexpr const char* kEventReader = "event_reader";
 }  // namespace profile
 
+/// Discovery and traffic between hosts (a site, docs/deploy.md). Empty: the QoS file's
+/// settings (UDPv4 on every interface, multicast discovery), for one host.
+struct NetworkOptions {
+  /// Every host's IPv4 address: discovery is sent to these by unicast, never by multicast.
+  std::vector<std::string> peers;
+  /// This host's address: the only interface DDS binds to and announces.
+  std::string bind_address;
+  /// Participant lease: a host that stops announcing is dropped after this long (the
+  /// announcements come four times per lease). 0: the QoS file's.
+  double lease_s = 0.0;
+  bool empty() const { return peers.empty() && bind_address.empty(); }
+};
+
+/// DDS Security (docs/security.md): the Fast DDS properties of one identity
+/// (dds.sec.auth.*, dds.sec.access.*, dds.sec.crypto.*), e.g. from security::SecurityProperties.
+/// Empty: unsecured. A participant given them checks, once created, that they are in effect
+/// (Fast DDS silently ignores security settings that are loaded in the wrong order) and
+/// refuses to run otherwise.
+struct SecurityOptions {
+  std::vector<std::pair<std::string, std::string>> properties;
+  bool empty() const { return properties.empty(); }
+};
+
 struct ParticipantOptions {
+  ParticipantOptions(int domain_id = 0, std::string participant_name = {},
+                     std::filesystem::path qos = {})
+      : domain(domain_id), name(std::move(participant_name)), qos_file(std::move(qos)) {}
   int domain = 0;
   std::string name;  ///< participant name, e.g. "amdtdc-plant"
   /// XML profiles file; empty: $AMDTDC_QOS_FILE, else deploy/qos/amdtdc_qos.xml found next to
@@ -47,6 +75,8 @@ struct ParticipantOptions {
   /// Fast DDS keeps loaded profiles per process: a later file may add profile names but not
   /// redefine loaded ones (loading it then throws).
   std::filesystem::path qos_file;
+  NetworkOptions network;
+  SecurityOptions security;
 };
 
 /// The default QoS file (see ParticipantOptions::qos_file).

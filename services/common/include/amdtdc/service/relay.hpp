@@ -26,7 +26,7 @@ struct RelaySpec {
 /// STOP directive). `Answer` must not allocate.
 template <typename In, typename Out, typename Answer>
 int RunRelay(const ServiceOptions& o, const RelaySpec& spec, Answer&& answer) {
-  transport::Participant participant({o.domain, spec.participant, o.qos_file});
+  transport::Participant participant(ParticipantFor(o, spec.participant));
   auto input = participant.MakeReader<In>(spec.in_topic, LoopReaderProfile(o.pacing));
   auto output = participant.MakeWriter<Out>(spec.out_topic, LoopWriterProfile(o.pacing));
   auto directives = participant.MakeReader<transport::DirectiveMsg>(

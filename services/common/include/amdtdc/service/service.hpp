@@ -43,7 +43,18 @@ struct ServiceOptions {
   std::string role = "primary";
   /// Plant (actuator): start in ACTIVE (the launcher arms at START) instead of STANDBY.
   bool armed = false;
+  /// A deployment over several hosts (docs/deploy.md): the site file and this host's name in
+  /// it. The domain, the discovery peers, the address to bind and the identity come from it.
+  std::string site;
+  std::string host;
 };
+
+/// The options of this service's DDS participant `participant` ("amdtdc-plant"): on its own,
+/// the domain and QoS file; in a site, also unicast discovery to every host, bound to this
+/// host's address (checked to be this machine's), a 1 s lease, and the service's identity if
+/// the site is secured. Throws InputError.
+transport::ParticipantOptions ParticipantFor(const ServiceOptions& o,
+                                             const std::string& participant);
 
 /// The loop topics' QoS profiles for a pacing: best effort in realtime, reliable in lockstep.
 inline const char* LoopWriterProfile(Pacing p) {

@@ -1,0 +1,219 @@
+#!/usr/bin/env python3
+"""A site over three hosts, each a network namespace on a bridge (tests/site/netns.py), each
+running its own `amdtdc launch --site SITE --host NAME`, talking over UDP between the
+namespaces' addresses, discovery by unicast only.
+
+    tests/site/site_test.py loop   20 s realtime: the loop works across the hosts
+    tests/site/site_test.py link   the control host's link down for 0.3 s: hold, SAFE, ACTIVE
+
+Exit 0 when every check passed (each failure printed), 1 otherwise, 77 (skipped) where
+network namespaces cannot be made (not root), 2 on bad usage.
+"""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+AMDTDC = os.environ.get("AMDTDC", os.path.join(ROOT, "build", "bin", "amdtdc"))
+NETNS = os.path.join(HERE, "netns.py")
+SITE = os.path.join(HERE, "loop-hosts.yaml")
+SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "paper-5dof.yaml")
+DURATION_S = 20
+SKIP = 77
+ACTIVE, SAFE = 1, 3
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def netns(*args):
+    return subprocess.run([sys.executable, NETNS, *args], capture_output=True, text=True)
+
+
+def site_hosts():
+    out = subprocess.run([AMDTDC, "site", "check", SITE, "--json"], capture_output=True,
+                         text=True, check=True)
+    return json.loads(out.stdout)
+
+
+def launch_all(site, out, flap_at_s=None):
+    """Starts every host's launcher in its namespace; optionally takes the control host's link
+    down for 0.3 s flap_at_s after the loop started. Returns each host's exit code."""
+    procs = {}
+    for h in site["hosts"]:
+        log = open(os.path.join(out, h["name"] + ".log"), "w")
+        procs[h["name"]] = subprocess.Popen(
+            ["ip", "netns", "exec", f"amdtdc-{h['name']}", AMDTDC, "launch", "--site", SITE,
+             "--host", h["name"], "--config", SCENARIO, "--mode", "realtime", "--duration",
+             str(DURATION_S), "--no-figures", "--out", os.path.join(out, h["name"])],
+            stdout=log, stderr=subprocess.STDOUT)
+    coordinator_log = os.path.join(out, site["coordinator"] + ".log")
+    flapped_at = None
+    if flap_at_s is not None:
+        deadline = time.monotonic() + 40
+        while time.monotonic() < deadline:
+            with open(coordinator_log) as f:
+                if "starting the loop" in f.read():
+                    break
+            time.sleep(0.05)
+        time.sleep(flap_at_s)
+        flapped_at = time.monotonic()
+        r = netns("flap", SITE, "control", "0.3")
+        check(r.returncode == 0, f"control's link taken down for 0.3 s ({r.stderr.strip()})")
+    codes = {}
+    for name, p in procs.items():
+        try:
+            codes[name] = p.wait(timeout=DURATION_S + 90)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            codes[name] = "timeout"
+    return codes, flapped_at
+
+
+def offline(out):
+    d = os.path.join(out, "offline")
+    subprocess.run([AMDTDC, "simulate", "--config", SCENARIO, "--set",
+                    f"sim.duration_s={DURATION_S}", "--out", d, "--no-figures"],
+                   check=True, capture_output=True)
+    with open(os.path.join(d, "summary.json")) as f:
+        return json.load(f)
+
+
+def common_checks(site, out, codes):
+    for name, rc in codes.items():
+        check(rc == 0, f"host {name}'s launcher exited 0 (got {rc}; see {out}/{name}.log)")
+    path = os.path.join(out, site["coordinator"], "summary.json")
+    try:
+        with open(path) as f:
+            s = json.load(f)
+    except (OSError, ValueError) as e:
+        check(False, f"the coordinator wrote {path} ({e})")
+        return None
+    hosts = {h["name"]: h for h in s["site"]["hosts"]}
+    check(all(h["reported"] for h in hosts.values()), "every host reported to the coordinator")
+    expected = {svc: h["name"] for h in site["hosts"] for svc in h["services"]}
+    placed = {p["name"]: p["host"] for p in s["processes"]}
+    check(placed == expected, f"summary.json's processes say each one's host ({placed})")
+    check(all(isinstance(p["pid"], int) and p["pid"] > 0 for p in s["processes"]),
+          "every process has a pid")
+    return s
+
+
+def test_loop(site, out):
+    ref = offline(out)
+    codes, _ = launch_all(site, out)
+    s = common_checks(site, out, codes)
+    if s is None:
+        return
+    loop = s["loop"]
+    answered = 1 - loop["lost_commands"] / loop["samples"]
+    check(loop["samples"] == DURATION_S * 1000, f"the plant ran every sample ({loop['samples']})")
+    check(answered >= 0.999, f"{100 * answered:.3f} % of samples answered (>= 99.9 %; "
+          f"{loop['lost_commands']} lost, {loop['late_commands']} late)")
+    check(s["controlled"]["stable"], "the loop stayed stable")
+    peak, ref_peak = s["normalized_peak_accel"], ref["normalized_peak_accel"]
+    rms, ref_rms = s["normalized_rms_accel"], ref["normalized_rms_accel"]
+    # The bounds of the single-host main job (deploy/bench.sh mainjob) against offline.
+    check(peak <= 1.5 * ref_peak, f"normalised peak {peak:.4f} within 1.5 x offline {ref_peak:.4f}")
+    check(rms <= 1.3 * ref_rms, f"normalised RMS {rms:.4f} within 1.3 x offline {ref_rms:.4f}")
+    safe = [t for t in s["supervisor"]["transitions"] if t["to"] == "SAFE"]
+    check(not safe, f"no SAFE transition ({safe})")
+    print(f"latency p50 {loop['latency_us']['p50']:.0f} µs, p99 {loop['latency_us']['p99']:.0f} µs "
+          f"across three namespaces")
+
+
+def plant_record(site, out):
+    roof = next(h["name"] for h in site["hosts"] if "plant" in h["services"])
+    with open(os.path.join(out, roof, "plant", "plant.csv")) as f:
+        return list(csv.DictReader(f))
+
+
+def test_link(site, out):
+    codes, _ = launch_all(site, out, flap_at_s=8.0)
+    s = common_checks(site, out, codes)
+    if s is None:
+        return
+    rows = plant_record(site, out)
+    valid = [int(r["command_valid"]) for r in rows]
+    mode = [int(r["actuator_mode"]) for r in rows]
+    force = [float(r["force_applied_n"]) for r in rows]
+    command = [float(r["force_command_n"]) for r in rows]
+    # The outage: the longest run of periods without a valid command.
+    best, start, run_start = 0, None, None
+    for k, v in enumerate(valid + [1]):
+        if not v and run_start is None:
+            run_start = k
+        if v and run_start is not None:
+            if k - run_start > best:
+                best, start = k - run_start, run_start
+            run_start = None
+    check(best >= 200, f"the plant saw the outage: {best} periods without a command "
+          f"(from sample {start})")
+    if start is None:
+        return
+    hold_periods, safe_by = 5, 50 + 5  # safety.command_timeout_s, hold_s (+ a period or so)
+    # Row k: the force acting at sample k; the last command (row start - 1) took effect on
+    # arrival within its period, so it is the force from sample `start` on.
+    last = command[start - 1]
+    held = all(abs(force[k] - last) <= 1e-9 * max(1.0, abs(last))
+               for k in range(start, start + hold_periods))
+    check(held, f"the actuator held its last command ({last:.1f} N) when commands stopped")
+    safe_at = next((k for k in range(start, min(len(mode), start + 400)) if mode[k] == SAFE), None)
+    check(safe_at is not None and safe_at - start <= safe_by,
+          f"the actuator went SAFE {None if safe_at is None else safe_at - start} ms into the "
+          f"outage (bound: {safe_by} ms)")
+    back = start + best
+    active_again = next((k for k in range(back, len(mode)) if mode[k] == ACTIVE), None)
+    check(active_again is not None and active_again - back <= 1000,
+          f"ACTIVE again {None if active_again is None else active_again - back} ms after "
+          f"commands came back (bound: 1000 ms)")
+    check(mode[-1] == ACTIVE, "ACTIVE at the end of the run")
+    to_safe = [t for t in s["supervisor"]["transitions"] if t["to"] == "SAFE"]
+    to_active = [t for t in s["supervisor"]["transitions"] if t["to"] == "ACTIVE"]
+    check(bool(to_safe) and bool(to_active) and to_active[-1]["t_s"] > to_safe[0]["t_s"],
+          "the supervisor went SAFE and came back to ACTIVE "
+          f"({[(t['t_s'], t['to']) for t in s['supervisor']['transitions']]})")
+    check(s["controlled"]["stable"], "the loop stayed stable")
+
+
+def main(argv):
+    if len(argv) != 2 or argv[1] not in ("loop", "link"):
+        print(__doc__, file=sys.stderr)
+        return 2
+    if not os.path.exists(AMDTDC):
+        print(f"site_test: {AMDTDC} not built", file=sys.stderr)
+        return 1
+    site = site_hosts()
+    r = netns("up", SITE)
+    if r.returncode == SKIP:
+        print(f"site_test: skipped: {r.stderr.strip()}")
+        return SKIP
+    if r.returncode != 0:
+        print(f"site_test: could not make the namespaces: {r.stderr.strip()}", file=sys.stderr)
+        return 1
+    out = tempfile.mkdtemp(prefix=f"amdtdc-site-{argv[1]}-")
+    try:
+        (test_loop if argv[1] == "loop" else test_link)(site, out)
+    finally:
+        netns("down", SITE)
+    if failures:
+        print(f"site_test {argv[1]}: {len(failures)} check(s) failed; output kept in {out}")
+        return 1
+    shutil.rmtree(out, ignore_errors=True)
+    print(f"site_test {argv[1]}: every check passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
