@@ -13,6 +13,9 @@
 #   deploy/bench.sh dashboard  one realtime run with the dashboard attached, in alternating phases
 #                          with 20 WebSocket clients (2 never read) and with none
 #                          (DASHBOARD_SECONDS, default 130; DASHBOARD_PHASE, default 8)
+#   deploy/bench.sh site   the loop on one host against a site of three network namespaces
+#                          (root), unsecured, ENCRYPT and SIGN (SITE_SECONDS, default 30; the
+#                          four in turn, then in reverse order: SITE_ROUNDS, default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh >/dev/null
@@ -303,6 +306,77 @@ PY
   rm -rf "$out"
 }
 
+
+# The loop across hosts: one host, then tests/site/loop-hosts.yaml over three network
+# namespaces unsecured, with its loop topics ENCRYPTed and SIGNed (DDS Security), in turn and
+# then in reverse (a drift of the host falls on all alike). Root: network namespaces.
+site() {
+  local seconds="${SITE_SECONDS:-30}" rounds="${SITE_ROUNDS:-2}" out kinds i k
+  if [[ $(id -u) != 0 ]]; then echo "site: needs root (network namespaces): skipped"; return 0; fi
+  out=$(mktemp -d)
+  sed 's/^domain: 37/domain: 40/' tests/site/loop-hosts.yaml > "$out/plain.yaml"
+  for p in encrypt sign; do
+    { sed "s/^domain: 37/domain: 40/" tests/site/loop-hosts.yaml; echo "security: {keystore: keys-$p}"; } > "$out/$p.yaml"
+    build/bin/amdtdc keys init "$out/keys-$p" >/dev/null
+    build/bin/amdtdc keys issue "$out/keys-$p" --site "$out/$p.yaml" --protection "$p" >/dev/null
+  done
+  python3 tests/site/netns.py up "$out/plain.yaml" >/dev/null
+  kinds=(one-host plain encrypt sign)
+  for i in $(seq 1 "$rounds"); do
+    local order=("${kinds[@]}")
+    ((i % 2 == 0)) && order=(sign encrypt plain one-host)
+    for k in "${order[@]}"; do
+      local dir="$out/$k-$i"
+      mkdir -p "$dir"
+      if [[ $k == one-host ]]; then
+        build/bin/amdtdc launch --config deploy/scenarios/paper-5dof.yaml --mode realtime \
+          --duration "$seconds" --no-figures --domain 93 --out "$dir/office" >/dev/null 2>&1 || true
+        continue
+      fi
+      for h in roof control office; do
+        ip netns exec "amdtdc-$h" build/bin/amdtdc launch --site "$out/$k.yaml" --host "$h" \
+          --config deploy/scenarios/paper-5dof.yaml --mode realtime --duration "$seconds" \
+          --no-figures --out "$dir/$h" >"$dir/$h.log" 2>&1 &
+      done
+      wait
+    done
+  done
+  python3 tests/site/netns.py down "$out/plain.yaml"
+  python3 - "$out" "$rounds" "$seconds" <<'PY'
+import json, sys
+out, rounds, seconds = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+names = {"one-host": "one host", "plain": "three namespaces, unsecured",
+         "encrypt": "three namespaces, loop ENCRYPT", "sign": "three namespaces, loop SIGN"}
+print(f"| loop ({seconds} s realtime, paper preset) | run | latency p50 | p99 | late commands | lost commands |")
+print("|---|---|---|---|---|---|")
+agg = {}
+for k in names:
+    for i in range(1, rounds + 1):
+        try:
+            l = json.load(open(f"{out}/{k}-{i}/office/summary.json"))["loop"]
+        except (OSError, ValueError, KeyError):
+            print(f"| {names[k]} | {i} | run failed | | | |"); continue
+        agg.setdefault(k, []).append(l)
+        print(f"| {names[k]} | {i} | {l['latency_us']['p50']:.0f} µs | {l['latency_us']['p99']:.0f} µs | "
+              f"{l['late_commands']} | {l['lost_commands']} |")
+if len(agg) == 4 and all(len(v) == rounds for v in agg.values()):
+    mean = lambda k, f: sum(f(l) for l in agg[k]) / rounds
+    p50 = {k: mean(k, lambda l: l["latency_us"]["p50"]) for k in names}
+    late = {k: mean(k, lambda l: l["late_commands"]) for k in names}
+    print(f"\nmean p50: one host {p50['one-host']:.0f} µs, three namespaces {p50['plain']:.0f} µs "
+          f"({p50['plain'] / p50['one-host']:.2f} ×), ENCRYPT {p50['encrypt']:.0f} µs "
+          f"({p50['encrypt'] / p50['plain']:.2f} × unsecured), SIGN {p50['sign']:.0f} µs "
+          f"({p50['sign'] / p50['plain']:.2f} ×); late commands {late['one-host']:.0f} / {late['plain']:.0f} / "
+          f"{late['encrypt']:.0f} / {late['sign']:.0f}")
+    # The default (amdtdc keys issue) is sign: ENCRYPT would be chosen if it cost no more.
+    verdict = ("support it" if p50["sign"] < p50["encrypt"] else
+               "do not: ENCRYPT costs no more than SIGN here, and keeps the samples confidential")
+    print(f"The default protection (amdtdc keys issue) is sign; these numbers {verdict}.")
+else:
+    print("\nsome runs failed: see the logs")
+PY
+  rm -rf "$out"
+}
 {
   echo
   echo "## $(date -u '+%Y-%m-%d %H:%M UTC') — \`deploy/bench.sh $what\`"
@@ -315,6 +389,7 @@ PY
     mainjob) mainjob ;;
     tall) tall ;;
     dashboard) dashboard ;;
-    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop, mainjob, tall or dashboard" >&2; exit 2 ;;
+    site) site ;;
+    *) echo "deploy/bench.sh: unknown benchmark '$what': expected core, loop, mainjob, tall, dashboard or site" >&2; exit 2 ;;
   esac
 } | tee -a bench/RESULTS.md

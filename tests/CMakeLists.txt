@@ -58,9 +58,12 @@ add_test(NAME DashboardBrowser
     ${CMAKE_BINARY_DIR}/test-out/dashboard-browser)
 set_tests_properties(DashboardBrowser PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 300)
 
-# A site over three network namespaces (tests/site): the loop across hosts, and a link outage.
-# Root only (namespaces); skipped with a message otherwise. Realtime: alone.
-foreach(case loop link)
+# A site over three network namespaces (tests/site): the loop across hosts, a link outage, and a
+# secured site that rogue participants try to command or to read. Root only (namespaces);
+# skipped with a message otherwise. Realtime: alone.
+add_executable(amdtdc-rogue site/rogue.cpp)
+target_link_libraries(amdtdc-rogue PRIVATE amdtdc::service amdtdc::security amdtdc::site)
+foreach(case loop link secure)
   string(SUBSTRING ${case} 0 1 first)
   string(TOUPPER ${first} first)
   string(SUBSTRING ${case} 1 -1 rest)
@@ -70,3 +73,4 @@ foreach(case loop link)
   set_tests_properties(Site${first}${rest} PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 240
     SKIP_RETURN_CODE 77)
 endforeach()
+add_dependencies(amdtdc-rogue ${AMDTDC_SERVICES})

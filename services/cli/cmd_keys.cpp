@@ -49,7 +49,7 @@ std::vector<std::string> SiteIdentities(const site::Site& s) {
 
 security::Protection ChosenProtection(const KeysOptions& o) {
   if (o.protection.empty()) {
-    return security::KeystoreProtection(o.dir).value_or(security::Protection::kEncrypt);
+    return security::KeystoreProtection(o.dir).value_or(security::Protection::kSign);
   }
   const std::optional<security::Protection> p = security::ParseProtection(o.protection);
   if (!p) throw InputError("--protection " + o.protection + ": expected encrypt or sign");

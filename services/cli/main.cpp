@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
                          "every identity of this site: its services, launcher-HOST, ctl");
   keys_issue->add_option("--identity", ko.identities, "an identity to issue (repeatable)");
   keys_issue->add_option("--protection", ko.protection,
-                         "loop topics encrypt or sign (default: the keystore's, else encrypt)")
+                         "loop topics encrypt or sign (default: the keystore's, else sign)")
       ->check(CLI::IsMember({"encrypt", "sign"}));
   for (CLI::App* sub : {keys_init, keys_issue}) {
     sub->add_option("dir", ko.dir, "the keystore folder")->required();

@@ -5,6 +5,7 @@ namespaces' addresses, discovery by unicast only.
 
     tests/site/site_test.py loop   20 s realtime: the loop works across the hosts
     tests/site/site_test.py link   the control host's link down for 0.3 s: hold, SAFE, ACTIVE
+    tests/site/site_test.py secure a secured site (DDS Security): rogues cannot command or read
 
 Exit 0 when every check passed (each failure printed), 1 otherwise, 77 (skipped) where
 network namespaces cannot be made (not root), 2 on bad usage.
@@ -21,6 +22,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 AMDTDC = os.environ.get("AMDTDC", os.path.join(ROOT, "build", "bin", "amdtdc"))
+ROGUE = os.path.join(os.path.dirname(AMDTDC), "amdtdc-rogue")
 NETNS = os.path.join(HERE, "netns.py")
 SITE = os.path.join(HERE, "loop-hosts.yaml")
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "paper-5dof.yaml")
@@ -47,26 +49,35 @@ def site_hosts():
     return json.loads(out.stdout)
 
 
-def launch_all(site, out, flap_at_s=None):
+def wait_for_loop(site, out):
+    coordinator_log = os.path.join(out, site["coordinator"] + ".log")
+    deadline = time.monotonic() + 40
+    while time.monotonic() < deadline:
+        with open(coordinator_log) as f:
+            if "starting the loop" in f.read():
+                return True
+        time.sleep(0.05)
+    return False
+
+
+def launch_all(site, out, flap_at_s=None, site_file=SITE, during=None):
     """Starts every host's launcher in its namespace; optionally takes the control host's link
-    down for 0.3 s flap_at_s after the loop started. Returns each host's exit code."""
+    down for 0.3 s flap_at_s after the loop started, or calls during() once the loop runs.
+    Returns each host's exit code."""
     procs = {}
     for h in site["hosts"]:
         log = open(os.path.join(out, h["name"] + ".log"), "w")
         procs[h["name"]] = subprocess.Popen(
-            ["ip", "netns", "exec", f"amdtdc-{h['name']}", AMDTDC, "launch", "--site", SITE,
+            ["ip", "netns", "exec", f"amdtdc-{h['name']}", AMDTDC, "launch", "--site", site_file,
              "--host", h["name"], "--config", SCENARIO, "--mode", "realtime", "--duration",
              str(DURATION_S), "--no-figures", "--out", os.path.join(out, h["name"])],
             stdout=log, stderr=subprocess.STDOUT)
-    coordinator_log = os.path.join(out, site["coordinator"] + ".log")
     flapped_at = None
+    if during is not None:
+        check(wait_for_loop(site, out), "the loop started")
+        during()
     if flap_at_s is not None:
-        deadline = time.monotonic() + 40
-        while time.monotonic() < deadline:
-            with open(coordinator_log) as f:
-                if "starting the loop" in f.read():
-                    break
-            time.sleep(0.05)
+        wait_for_loop(site, out)
         time.sleep(flap_at_s)
         flapped_at = time.monotonic()
         r = netns("flap", SITE, "control", "0.3")
@@ -187,8 +198,73 @@ def test_link(site, out):
     check(s["controlled"]["stable"], "the loop stayed stable")
 
 
+def amdtdc(*args):
+    r = subprocess.run([AMDTDC, *args], capture_output=True, text=True)
+    check(r.returncode == 0, f"amdtdc {' '.join(args)} ({r.stderr.strip()})")
+
+
+def test_secure(site, out):
+    # The site's keystore, and a rogue one: another CA that claims to be the controller.
+    secure = os.path.join(out, "site.yaml")
+    with open(SITE) as f:
+        text = f.read().replace("domain: 37", "domain: 39")
+    with open(secure, "w") as f:
+        f.write(text + "security: {keystore: keys}\n")
+    keys, rogue_keys = os.path.join(out, "keys"), os.path.join(out, "rogue-keys")
+    amdtdc("keys", "init", keys)
+    amdtdc("keys", "issue", keys, "--site", secure)
+    amdtdc("keys", "init", rogue_keys, "--org", "amdtdc")
+    amdtdc("keys", "issue", rogue_keys, "--identity", "controller")
+    # Forces no controller would ask for, to find in the plant's record if one got through.
+    rogues = {"no certificate": ("-", "controller", 12345.0),
+              "self-signed controller": (rogue_keys, "controller", 23456.0),
+              "the sensor's identity": (keys, "sensor", 34567.0)}
+    running = {}
+
+    def start_rogues():
+        time.sleep(2.0)
+        for name, (store, identity, force) in rogues.items():
+            running[name] = subprocess.Popen(
+                ["ip", "netns", "exec", "amdtdc-control", ROGUE, secure, "control", store,
+                 identity, "8", str(force)], stdout=subprocess.PIPE, text=True)
+
+    codes, _ = launch_all(site, out, site_file=secure, during=start_rogues)
+    s = common_checks(site, out, codes)
+    results = {}
+    for name, p in running.items():
+        try:
+            lines = p.communicate(timeout=30)[0].strip().splitlines()
+            results[name] = json.loads(lines[-1] if lines else "")
+        except (subprocess.TimeoutExpired, ValueError) as e:
+            p.kill()
+            check(False, f"rogue '{name}' reported ({e})")
+    if s is None or len(results) != len(rogues):
+        return
+    loop = s["loop"]
+    answered = 1 - loop["lost_commands"] / loop["samples"]
+    check(answered >= 0.999, f"the secured loop works: {100 * answered:.3f} % answered "
+          f"(p50 {loop['latency_us']['p50']:.0f} µs, {loop['late_commands']} late)")
+    for name in ("no certificate", "self-signed controller"):
+        r = results[name]
+        check(r["outputs_received"] == 0, f"{name}: received no loop sample ({r})")
+        check(r["commands_sent"] > 0 or not r["writer"],
+              f"{name}: forged {r['commands_sent']} commands (blind)")
+    r = results["the sensor's identity"]
+    check(r["participant"] and r["outputs_received"] > 0,
+          f"the sensor's identity joins and reads plant outputs, as it may ({r})")
+    check(not r["writer"] and "amdtdc/command" in r["error"],
+          f"the sensor's identity may not write amdtdc/command ({r['error']})")
+    forged = {f for _, _, f in rogues.values()}
+    applied = [row for row in plant_record(site, out)
+               if float(row["force_command_n"]) in forged or float(row["force_applied_n"]) in forged]
+    check(not applied, f"no forged command reached the plant ({len(applied)} samples)")
+    check(loop["rejected_commands"] == 0, f"the plant rejected none either: none reached it "
+          f"({loop['rejected_commands']})")
+    check(s["controlled"]["stable"], "the loop stayed stable")
+
+
 def main(argv):
-    if len(argv) != 2 or argv[1] not in ("loop", "link"):
+    if len(argv) != 2 or argv[1] not in ("loop", "link", "secure"):
         print(__doc__, file=sys.stderr)
         return 2
     if not os.path.exists(AMDTDC):
@@ -204,7 +280,7 @@ def main(argv):
         return 1
     out = tempfile.mkdtemp(prefix=f"amdtdc-site-{argv[1]}-")
     try:
-        (test_loop if argv[1] == "loop" else test_link)(site, out)
+        {"loop": test_loop, "link": test_link, "secure": test_secure}[argv[1]](site, out)
     finally:
         netns("down", SITE)
     if failures:

@@ -53,9 +53,15 @@ std::string ProfileNotFound(const char* kind, const std::string& profile, const 
 
 std::string NotCreated(const char* kind, const std::string& profile, const std::string& topic,
                        const Participant::Impl& p) {
+  const std::string why =
+      p.secured ? ": this participant's permissions may not allow it on this topic (amdtdc keys "
+                  "issue grants each identity its topics; docs/security.md), or the profile has "
+                  "inconsistent history and resource limits (Fast DDS logged why)"
+                : ": check the profile for inconsistent history and resource limits (Fast DDS "
+                  "logged why)";
   return std::string("DDS ") + kind + " for topic '" + topic + "' of " + p.Describe() +
          " could not be created with QoS profile '" + profile + "' of " + p.qos_file.string() +
-         ": check the profile for inconsistent history and resource limits (Fast DDS logged why)";
+         why;
 }
 
 }  // namespace

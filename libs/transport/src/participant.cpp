@@ -139,6 +139,7 @@ Participant::Impl::~Impl() {
 Participant::Participant(const ParticipantOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& p = *impl_;
   p.name = options.name.empty() ? std::string("amdtdc") : options.name;
+  p.secured = !options.security.empty();
   p.domain = options.domain;
   if (options.domain < 0 || options.domain > kMaxDomain) {
     throw TransportError("DDS domain " + std::to_string(options.domain) + " of participant '" +

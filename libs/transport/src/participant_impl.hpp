@@ -18,6 +18,7 @@ namespace amdtdc::transport {
 
 struct Participant::Impl {
   std::filesystem::path qos_file;
+  bool secured = false;  ///< created with DDS Security properties
   std::string name;
   int domain = 0;
   eprosima::fastdds::dds::DomainParticipant* participant = nullptr;

@@ -38,7 +38,7 @@ TEST_F(KeysCli, InitThenIssueASiteMakesEveryEnclave) {
 
   const Result issue = Keys("issue " + keys_.string() + " --site " + kSite.string());
   ASSERT_EQ(issue.exit_code, 0) << issue.output;
-  // The site's eight services, a launcher for each of its three hosts, and ctl: one line each.
+  // The site's seven services, a launcher for each of its three hosts, and ctl: one line each.
   int lines = 0;
   for (char c : issue.output) lines += c == '\n';
   EXPECT_EQ(lines, 11) << issue.output;
@@ -51,20 +51,21 @@ TEST_F(KeysCli, InitThenIssueASiteMakesEveryEnclave) {
     EXPECT_EQ(security::ReadCertificate(enclave / "cert.pem").subject,
               "CN=" + std::string(name) + ",O=Tower Co");
   }
-  EXPECT_EQ(security::KeystoreProtection(keys_), security::Protection::kEncrypt);
+  // The measured default (docs/security.md): signed loop topics.
+  EXPECT_EQ(security::KeystoreProtection(keys_), security::Protection::kSign);
 }
 
-TEST_F(KeysCli, IssueOneIdentityWithSignedLoopTopics) {
+TEST_F(KeysCli, IssueOneIdentityWithEncryptedLoopTopics) {
   ASSERT_EQ(Keys("init " + keys_.string()).exit_code, 0);
-  const Result r = Keys("issue " + keys_.string() + " --identity sensor --protection sign");
+  const Result r = Keys("issue " + keys_.string() + " --identity sensor --protection encrypt");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.rfind("issued sensor ", 0), 0u) << r.output;
   EXPECT_NE(r.output.find("(CN=sensor,O=amdtdc, valid until "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("; loop topics sign)\n"), std::string::npos) << r.output;
-  // Without --protection, the keystore's own is kept.
+  EXPECT_NE(r.output.find("; loop topics encrypt)\n"), std::string::npos) << r.output;
+  // Without --protection, the keystore's own is kept (not the default, sign).
   const Result again = Keys("issue " + keys_.string() + " --identity plant");
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_NE(again.output.find("; loop topics sign)\n"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("; loop topics encrypt)\n"), std::string::npos) << again.output;
 }
 
 TEST_F(KeysCli, InitTwiceFailsWithOneLine) {
