@@ -412,11 +412,12 @@ class Member {
   int Run(RunFacts& facts) {
     const auto t0 = std::chrono::steady_clock::now();
     std::optional<std::chrono::steady_clock::time_point> started;
-    const std::string coordinator = place_.site->Coordinator().name;
+    const std::string& coordinator = coordinator_;
     std::printf("waiting for START from the coordinating host %s (%s)\n", coordinator.c_str(),
                 place_.site->Coordinator().address.c_str());
     std::fflush(stdout);
     while (true) {
+      if (TakeDirectives(facts, t0, started)) break;
       const ProcessGroup::Ended e = group_.Poll(g_signal);
       if (e.user_signal) {
         group_.StopAll(3000);
@@ -424,23 +425,19 @@ class Member {
                      e.user_signal);
         return 128 + e.user_signal;
       }
-      if (e.died) Fail(Died(*e.died));
-      heard_.Take(*ep_.heartbeats);
-      transport::DirectiveMsg d;
-      bool stop = false;
-      while (directives_->Take(d)) {
-        if (d.kind == transport::DirectiveKind::kStart && !started) {
-          started = std::chrono::steady_clock::now();
-          facts.startup_s = Seconds(t0);
-          std::printf("START from %s after %.2f s; running\n", coordinator.c_str(),
-                      facts.startup_s);
-          std::fflush(stdout);
+      if (e.died) {
+        // A service leaves (exit 0) as soon as it reads STOP, which may be before this
+        // launcher reads it: give STOP a moment to arrive here too.
+        bool stopped = false;
+        const bool clean = e.died->exit_code == 0 && e.died->signal == 0;
+        for (int i = 0; clean && !stopped && i < 20; ++i) {
+          directives_->Wait(std::chrono::milliseconds(50));
+          stopped = TakeDirectives(facts, t0, started);
         }
-        if (d.kind == transport::DirectiveKind::kStop && (d.target == "*" || d.target.empty())) {
-          stop = true;
-        }
+        if (!stopped) Fail(Died(*e.died));
+        break;
       }
-      if (stop) break;
+      heard_.Take(*ep_.heartbeats);
       if (!started && Seconds(t0) > o_.discovery_timeout_s + 10) {
         Fail("no START from the coordinating host " + coordinator + " within " +
              std::to_string(static_cast<int>(o_.discovery_timeout_s + 10)) +
@@ -467,6 +464,26 @@ class Member {
     return 0;
   }
 
+  /// Takes the directives that came: notes START (its time), returns true once STOP came.
+  bool TakeDirectives(RunFacts& facts, std::chrono::steady_clock::time_point t0,
+                      std::optional<std::chrono::steady_clock::time_point>& started) {
+    transport::DirectiveMsg d;
+    bool stop = false;
+    while (directives_->Take(d)) {
+      if (d.kind == transport::DirectiveKind::kStart && !started) {
+        started = std::chrono::steady_clock::now();
+        facts.startup_s = Seconds(t0);
+        std::printf("START from %s after %.2f s; running\n", coordinator_.c_str(),
+                    facts.startup_s);
+        std::fflush(stdout);
+      }
+      if (d.kind == transport::DirectiveKind::kStop && (d.target == "*" || d.target.empty())) {
+        stop = true;
+      }
+    }
+    return stop;
+  }
+
   /// The report to the coordinator; its reliable writer is given time to deliver it.
   void Report(const RunFacts& facts, const fs::path& summary) {
     transport::EventMsg e;
@@ -491,6 +508,7 @@ class Member {
   LauncherEndpoints ep_;
   std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
   Heard heard_;
+  std::string coordinator_ = place_.site->Coordinator().name;
 };
 
 }  // namespace

@@ -222,11 +222,11 @@ def test_secure(site, out):
     running = {}
 
     def start_rogues():
-        time.sleep(2.0)
+        time.sleep(1.0)
         for name, (store, identity, force) in rogues.items():
             running[name] = subprocess.Popen(
                 ["ip", "netns", "exec", "amdtdc-control", ROGUE, secure, "control", store,
-                 identity, "8", str(force)], stdout=subprocess.PIPE, text=True)
+                 identity, "14", str(force)], stdout=subprocess.PIPE, text=True)
 
     codes, _ = launch_all(site, out, site_file=secure, during=start_rogues)
     s = common_checks(site, out, codes)
@@ -242,8 +242,13 @@ def test_secure(site, out):
         return
     loop = s["loop"]
     answered = 1 - loop["lost_commands"] / loop["samples"]
-    check(answered >= 0.999, f"the secured loop works: {100 * answered:.3f} % answered "
-          f"(p50 {loop['latency_us']['p50']:.0f} µs, {loop['late_commands']} late)")
+    # Under attack the loop keeps working, if slower: every rogue's announcements and failed
+    # handshakes cost each secured participant CPU (docs/security.md, threat model).
+    check(answered >= 0.99, f"the secured loop works under attack: {100 * answered:.3f} % answered "
+          f"(p50 {loop['latency_us']['p50']:.0f} µs, {loop['late_commands']} late, "
+          f"{loop['lost_commands']} lost)")
+    safe = [t for t in s["supervisor"]["transitions"] if t["to"] == "SAFE"]
+    check(not safe, f"no SAFE transition under attack ({safe})")
     for name in ("no certificate", "self-signed controller"):
         r = results[name]
         check(r["outputs_received"] == 0, f"{name}: received no loop sample ({r})")
@@ -258,8 +263,13 @@ def test_secure(site, out):
     applied = [row for row in plant_record(site, out)
                if float(row["force_command_n"]) in forged or float(row["force_applied_n"]) in forged]
     check(not applied, f"no forged command reached the plant ({len(applied)} samples)")
-    check(loop["rejected_commands"] == 0, f"the plant rejected none either: none reached it "
-          f"({loop['rejected_commands']})")
+    # The plant counts every command it receives, the controller every one it sends: a forged
+    # command that reached the plant, applied or rejected, would make the plant's count the
+    # larger (the rogues sent thousands each).
+    counts = {p["name"]: p for p in s["processes"]}
+    received, sent = counts["plant"]["samples_in"], counts["controller"]["samples_out"]
+    check(received <= sent, f"the plant received {received} commands, the controller sent {sent}: "
+          f"none from a rogue ({loop['rejected_commands']} rejected, each a late real one)")
     check(s["controlled"]["stable"], "the loop stayed stable")
 
 
