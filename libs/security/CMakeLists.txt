@@ -15,7 +15,5 @@ amdtdc_add_test(NAME security_test LABEL unit
   SOURCES tests/policy_test.cpp tests/keystore_test.cpp
   LIBS amdtdc::security OpenSSL::Crypto)
 
-# Real Fast DDS participants with the keystore's identities: who matches, who is refused.
-amdtdc_add_test(NAME secure_dds_test LABEL integration SERIAL
-  SOURCES tests/secure_dds_test.cpp
-  LIBS amdtdc::security amdtdc::idl fastrtps fastcdr OpenSSL::Crypto)
+# Real Fast DDS participants with the keystore's identities (who matches, who is refused) are
+# tested in libs/transport, the only library that knows DDS: secure_dds_test.

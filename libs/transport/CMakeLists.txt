@@ -16,6 +16,13 @@ amdtdc_add_test(NAME transport_test LABEL integration
   SOURCES tests/participant_test.cpp tests/rejected_test.cpp tests/fault_layer_test.cpp
   LIBS amdtdc::transport amdtdc::idl fastrtps fastcdr Threads::Threads)
 
+# DDS Security with the keystore's identities (libs/security): real Fast DDS participants, who
+# matches and who is refused.
+find_package(OpenSSL REQUIRED)
+amdtdc_add_test(NAME secure_dds_test LABEL integration SERIAL
+  SOURCES tests/secure_dds_test.cpp
+  LIBS amdtdc::security amdtdc::idl fastrtps fastcdr OpenSSL::Crypto)
+
 # Measurement probe for the QoS and transport choices (README.md); not a test.
 add_executable(amdtdc-transport-probe bench/transport_probe.cpp)
 target_link_libraries(amdtdc-transport-probe PRIVATE amdtdc::transport)

@@ -399,8 +399,8 @@ class Orchestra {
 /// reports to the coordinator (and, if the plant ran here, writes the run's results).
 class Member {
  public:
-  Member(const LaunchOptions& o, const Prepared& p, const Placement& place, ProcessGroup& group)
-      : o_(o), p_(p), place_(place), group_(group),
+  Member(const LaunchOptions& o, const Placement& place, ProcessGroup& group)
+      : o_(o), place_(place), group_(group),
         ep_(place.LauncherParticipant(o.domain), false) {
     ep_.reports_out = ep_.participant.MakeWriter<transport::EventMsg>(
         transport::kHostReportTopic, transport::profile::kEventWriter);
@@ -502,7 +502,6 @@ class Member {
     throw std::runtime_error(why);
   }
   const LaunchOptions& o_;
-  const Prepared& p_;
   const Placement& place_;
   ProcessGroup& group_;
   LauncherEndpoints ep_;
@@ -542,7 +541,7 @@ int Launch(const LaunchOptions& options) {
   const bool plant_here =
       std::find(place.here.begin(), place.here.end(), "plant") != place.here.end();
   if (!place.coordinator) {
-    Member member(o, p, place, group);
+    Member member(o, place, group);
     if (const int rc = member.Run(facts)) return rc;
     int rc = 0;
     if (plant_here) rc = WriteLaunchResults(o, p.scenario, p.setup, group, facts, fault_run);
