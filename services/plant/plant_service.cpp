@@ -42,6 +42,8 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
                                                             transport::profile::kWindReader)),
       directives_(participant.MakeReader<transport::DirectiveMsg>(
           transport::kDirectiveTopic, transport::profile::kDirectiveReader)),
+      actuator_(participant.MakeReader<transport::DirectiveMsg>(
+          transport::kActuatorTopic, transport::profile::kDirectiveReader)),
       command_deadline_(period_ns_),
       safety_(safety),
       events_(participant, "plant", setup.dt_s),
@@ -79,6 +81,19 @@ void PlantService::TakeDirectives(std::int64_t now_ns) {
     if (d.target != "*" && d.target != options_.name) continue;
     if (d.kind == transport::DirectiveKind::kStop) stop_directed_ = true;
     if (d.kind != transport::DirectiveKind::kActuatorMode) continue;
+    // Only the supervisor directs the actuator, on its own topic: whoever wrote this may
+    // direct services but not the actuator.
+    if (misdirected_++ % 100 == 0) {
+      events_.Info(counters_.k.load(std::memory_order_relaxed),
+                   static_cast<double>(counters_.k.load(std::memory_order_relaxed)) * setup_.dt_s,
+                   "directive_refused",
+                   "an actuator mode came on amdtdc/directive, not from the supervisor on "
+                   "amdtdc/actuator: ignored");
+    }
+  }
+  while (actuator_->Take(d)) {
+    if (d.kind != transport::DirectiveKind::kActuatorMode) continue;
+    if (d.target != "*" && d.target != options_.name) continue;
     directive_reason_.Set(d.reason);
     loop_->Direct(static_cast<safety::Mode>(d.mode), now_ns);
     // A latched SAFE is carried in the heartbeat, for a supervisor that restarts.

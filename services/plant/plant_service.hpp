@@ -47,7 +47,8 @@ class PlantService {
   void AddLatency(double latency_us);
   void UpdateLatencyStats();
   std::string Unmatched() const;
-  /// Actuator-mode directives from the supervisor (and a STOP, remembered for the end).
+  /// Actuator modes from the supervisor (amdtdc/actuator), and a STOP on amdtdc/directive,
+  /// remembered for the end. An actuator mode on amdtdc/directive is refused and counted.
   void TakeDirectives(std::int64_t now_ns);
   /// A command through the loop: counts, late-command latency and record.
   loop::PlantLoop::CommandResult Apply(const transport::CommandMsg& cmd, std::int64_t t_rx);
@@ -66,6 +67,7 @@ class PlantService {
   std::unique_ptr<transport::Reader<transport::CommandMsg>> commands_;
   std::unique_ptr<transport::Reader<transport::WindBlockMsg>> wind_;
   std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
+  std::unique_ptr<transport::Reader<transport::DirectiveMsg>> actuator_;
   std::unique_ptr<Recorder> recorder_;
   service::DeadlineCounter command_deadline_;
   const config::SafetyConfig& safety_;
@@ -76,6 +78,7 @@ class PlantService {
   transport::DirectiveMsg directive_;    ///< reused: taking a directive does not allocate
   service::EventText directive_reason_;  ///< the last directive's, for its transition event
   bool stop_directed_ = false;
+  std::uint64_t misdirected_ = 0;  ///< actuator modes that came on amdtdc/directive (refused)
   std::uint64_t reader_rejected_seen_ = 0;
   std::uint64_t lost_seen_ = 0, overruns_seen_ = 0;
 

@@ -40,8 +40,8 @@ class Supervisor {
             transport::kDirectiveTopic, transport::profile::kDirectiveReader)),
         status_writer_(participant_.MakeWriter<transport::StatusMsg>(
             transport::kStatusTopic, transport::profile::kStatusWriter)),
-        directive_writer_(participant_.MakeWriter<transport::DirectiveMsg>(
-            transport::kDirectiveTopic, transport::profile::kDirectiveWriter)),
+        actuator_writer_(participant_.MakeWriter<transport::DirectiveMsg>(
+            transport::kActuatorTopic, transport::profile::kDirectiveWriter)),
         heartbeat_(participant_, o.name, counters_),
         events_(participant_, o.name, s.sim.dt_s),
         started_ns_(rt::MonotonicNs()),
@@ -269,7 +269,7 @@ class Supervisor {
       m.latched = d->latched && d->to == Mode::kSafe;
       m.reason = d->code + ": " +
                  d->reason;
-      directive_writer_->Write(m);
+      actuator_writer_->Write(m);
     }
     PublishStatus(now);
   }
@@ -320,7 +320,7 @@ class Supervisor {
   std::unique_ptr<transport::Reader<transport::EventMsg>> events_in_;
   std::unique_ptr<transport::Reader<transport::DirectiveMsg>> directives_;
   std::unique_ptr<transport::Writer<transport::StatusMsg>> status_writer_;
-  std::unique_ptr<transport::Writer<transport::DirectiveMsg>> directive_writer_;
+  std::unique_ptr<transport::Writer<transport::DirectiveMsg>> actuator_writer_;
   service::Counters counters_;
   service::HeartbeatPublisher heartbeat_;
   service::EventPublisher events_;

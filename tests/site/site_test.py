@@ -216,9 +216,11 @@ def test_secure(site, out):
     amdtdc("keys", "init", rogue_keys, "--org", "amdtdc")
     amdtdc("keys", "issue", rogue_keys, "--identity", "controller")
     # Forces no controller would ask for, to find in the plant's record if one got through.
+    # The operators' identity (ctl) also tries to trip the actuator past the supervisor.
     rogues = {"no certificate": ("-", "controller", 12345.0),
               "self-signed controller": (rogue_keys, "controller", 23456.0),
-              "the sensor's identity": (keys, "sensor", 34567.0)}
+              "the sensor's identity": (keys, "sensor", 34567.0),
+              "the operators' identity": (keys, "ctl", 45678.0)}
     running = {}
 
     def start_rogues():
@@ -226,7 +228,8 @@ def test_secure(site, out):
         for name, (store, identity, force) in rogues.items():
             running[name] = subprocess.Popen(
                 ["ip", "netns", "exec", "amdtdc-control", ROGUE, secure, "control", store,
-                 identity, "14", str(force)], stdout=subprocess.PIPE, text=True)
+                 identity, "14", str(force)] + (["actuator"] if identity == "ctl" else []),
+                stdout=subprocess.PIPE, text=True)
 
     codes, _ = launch_all(site, out, site_file=secure, during=start_rogues)
     s = common_checks(site, out, codes)
@@ -259,10 +262,24 @@ def test_secure(site, out):
           f"the sensor's identity joins and reads plant outputs, as it may ({r})")
     check(not r["writer"] and "amdtdc/command" in r["error"],
           f"the sensor's identity may not write amdtdc/command ({r['error']})")
+    r = results["the operators' identity"]
+    check(r["participant"] and not r["actuator_writer"] and "amdtdc/actuator" in r["error"],
+          f"the operators' identity may not write amdtdc/actuator ({r['error']})")
+    check(r["directive_writer"] and r["directives_sent"] > 0,
+          f"the operators' identity sent {r['directives_sent']} SAFE actuator modes on "
+          "amdtdc/directive, as it may write there")
     forged = {f for _, _, f in rogues.values()}
-    applied = [row for row in plant_record(site, out)
+    rows = plant_record(site, out)
+    applied = [row for row in rows
                if float(row["force_command_n"]) in forged or float(row["force_applied_n"]) in forged]
     check(not applied, f"no forged command reached the plant ({len(applied)} samples)")
+    # The rogue's SAFE would latch: one sample in SAFE (mode 3) is a rogue obeyed. (The
+    # supervisor's DEGRADED under the rogues' CPU load is its own, and allowed.)
+    tripped = [row for row in rows if int(row["actuator_mode"]) == 3]
+    check(not tripped, f"the actuator never went SAFE ({len(tripped)} samples did, first "
+          f"{tripped[0] if tripped else None})")
+    refused = [e for e in s.get("events", []) if e.get("code") == "directive_refused"]
+    check(refused, "the plant reported the actuator modes it refused (event directive_refused)")
     # The plant counts every command it receives, the controller every one it sends: a forged
     # command that reached the plant, applied or rejected, would make the plant's count the
     # larger (the rogues sent thousands each).

@@ -19,6 +19,7 @@ constexpr const char* kEvent = "amdtdc/event";
 constexpr const char* kDirective = "amdtdc/directive";
 constexpr const char* kPlantState = "amdtdc/plant_state";
 constexpr const char* kHostReport = "amdtdc/host_report";
+constexpr const char* kActuator = "amdtdc/actuator";
 
 constexpr const char* kLauncherPrefix = "launcher-";
 
@@ -26,20 +27,22 @@ std::vector<std::string> Every() { return {std::begin(kTopics), std::end(kTopics
 
 // THE policy: who may publish (create a writer on) and subscribe (create a reader on) what.
 // Least privilege per service: each publishes only what it produces and reads only what it
-// consumes. Only the controllers may command the actuator (amdtdc/command); only the
-// supervisor, dashboard, launchers and ctl may direct services (amdtdc/directive). The
+// consumes. Only the controllers may command the actuator (amdtdc/command) and only the
+// supervisor may set its mode (amdtdc/actuator); the supervisor, dashboard, launchers and ctl
+// may direct services (amdtdc/directive: start, stop, operators' requests to the supervisor). The
 // recorder and the dashboard read everything; every service reads directives (start, stop,
 // mode changes) and the services report heartbeats and events. The launchers of a site's
 // hosts report to the coordinating one on amdtdc/host_report.
 std::vector<Grant> MakePolicy() {
   return {
       {"wind", {kWind, kHeartbeat, kEvent}, {kDirective}},
-      {"plant", {kPlantOutput, kPlantState, kHeartbeat, kEvent}, {kCommand, kWind, kDirective}},
+      {"plant", {kPlantOutput, kPlantState, kHeartbeat, kEvent},
+       {kCommand, kWind, kDirective, kActuator}},
       {"sensor", {kMeasurement, kHeartbeat, kEvent}, {kPlantOutput, kDirective}},
       {"controller", {kCommand, kHeartbeat, kEvent}, {kMeasurement, kDirective}},
       {"controller-standby", {kCommand, kHeartbeat, kEvent}, {kMeasurement, kDirective}},
       {"supervisor",
-       {kStatus, kDirective, kHeartbeat, kEvent},
+       {kStatus, kActuator, kHeartbeat, kEvent},
        {kHeartbeat, kEvent, kPlantOutput, kDirective, kStatus}},
       {"recorder", {kHeartbeat, kEvent}, Every()},
       {"dashboard", {kDirective, kEvent, kHeartbeat}, Every()},

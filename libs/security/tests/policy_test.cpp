@@ -84,6 +84,15 @@ TEST(Policy, LauncherGrantAppliesToEveryHost) {
   EXPECT_EQ(LauncherIdentity("control"), "launcher-control");
 }
 
+TEST(Policy, OnlyTheSupervisorSetsTheActuatorMode) {
+  for (const Grant& g : DefaultPolicy()) {
+    EXPECT_EQ(g.MayPublish("amdtdc/actuator"), g.identity == "supervisor") << g.identity;
+  }
+  EXPECT_TRUE(GrantFor("plant").MaySubscribe("amdtdc/actuator"));
+  // The supervisor is directed by operators, it does not direct services itself.
+  EXPECT_FALSE(GrantFor("supervisor").MayPublish("amdtdc/directive"));
+}
+
 TEST(Policy, CtlOnlyPublishesDirectives) {
   EXPECT_EQ(GrantFor("ctl").publish, std::vector<std::string>{"amdtdc/directive"});
 }

@@ -146,6 +146,14 @@ int Writer<Msg>::MatchedReaders() const {
 }
 
 template <typename Msg>
+bool Writer<Msg>::WaitForAcknowledgments(std::chrono::nanoseconds timeout) {
+  const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
+  const eprosima::fastrtps::Duration_t max_wait(
+      static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>((timeout - s).count()));
+  return impl_->writer->wait_for_acknowledgments(max_wait) == ReturnCode_t::RETCODE_OK;
+}
+
+template <typename Msg>
 std::uint64_t Writer<Msg>::DdsDeadlineMisses() const {
   dds::OfferedDeadlineMissedStatus status;
   if (impl_->writer->get_offered_deadline_missed_status(status) != ReturnCode_t::RETCODE_OK) {

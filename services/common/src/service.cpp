@@ -105,7 +105,10 @@ HeartbeatPublisher::HeartbeatPublisher(transport::Participant& p, std::string se
 HeartbeatPublisher::~HeartbeatPublisher() {
   stop_.store(true);
   thread_.join();
+  // The last heartbeat carries the final counts (a launcher reports them): it must arrive
+  // before the participant is deleted, which discards what is unacknowledged.
   PublishNow();
+  writer_->WaitForAcknowledgments(std::chrono::milliseconds(500));
 }
 
 void HeartbeatPublisher::PublishNow() {

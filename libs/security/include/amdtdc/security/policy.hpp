@@ -15,11 +15,12 @@
 namespace amdtdc::security {
 
 /// Every amdtdc DDS topic, exact names (libs/transport's messages.hpp). amdtdc/host_report
-/// carries the per-host launchers' end-of-run reports to the coordinating launcher of a site.
+/// carries the per-host launchers' end-of-run reports to the coordinating launcher of a site;
+/// amdtdc/actuator the supervisor's actuator modes to the plant.
 inline constexpr const char* kTopics[] = {
     "amdtdc/plant_output", "amdtdc/measurement", "amdtdc/command", "amdtdc/wind",
     "amdtdc/status",       "amdtdc/heartbeat",   "amdtdc/event",   "amdtdc/directive",
-    "amdtdc/plant_state",  "amdtdc/host_report"};
+    "amdtdc/plant_state",  "amdtdc/host_report", "amdtdc/actuator"};
 
 /// The topics of the 1 kHz loop (plant -> sensor -> controller -> plant), whose protection is
 /// chosen per keystore (`--protection`); every other amdtdc topic is always encrypted.

@@ -20,6 +20,10 @@ inline constexpr const char* kPlantStateTopic = "amdtdc/plant_state";
 inline constexpr const char* kHeartbeatTopic = "amdtdc/heartbeat";
 inline constexpr const char* kStatusTopic = "amdtdc/status";
 inline constexpr const char* kDirectiveTopic = "amdtdc/directive";
+/// The supervisor's actuator modes (DirectiveMsg of kind kActuatorMode, target "plant"): a
+/// topic of their own so that a secured site can grant it to the supervisor alone
+/// (docs/security.md). The plant takes actuator modes from this topic only.
+inline constexpr const char* kActuatorTopic = "amdtdc/actuator";
 inline constexpr const char* kEventTopic = "amdtdc/event";
 /// A site's per-host launchers report to the coordinating one at the end of a run (EventMsg,
 /// code "host_report", detail: JSON; docs/deploy.md).
@@ -169,7 +173,7 @@ enum class DirectiveKind : std::uint8_t {
   kArm = 2,     ///< operator → supervisor: STANDBY → ACTIVE
   kSafe = 3,    ///< operator → supervisor: go SAFE and stay there until resumed
   kResume = 4,  ///< operator → supervisor: leave SAFE or DEGRADED if every signal is clean
-  kActuatorMode = 5,  ///< supervisor → plant (actuator): take `mode`
+  kActuatorMode = 5,  ///< supervisor → plant (actuator), on kActuatorTopic only: take `mode`
 };
 
 /// Orders from the launcher or supervisor to services.

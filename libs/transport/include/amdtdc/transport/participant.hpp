@@ -123,6 +123,10 @@ class Writer {
   /// vectors of unequal length, an enum out of range, a heartbeat without a service name).
   bool Write(const Msg& msg);
   int MatchedReaders() const;
+  /// Reliable writers: waits until every matched reader has acknowledged every sample written,
+  /// or `timeout` passed; true if they all did. For a last sample that must arrive before the
+  /// participant goes (deleting it discards what is unacknowledged). Best effort: true at once.
+  bool WaitForAcknowledgments(std::chrono::nanoseconds timeout);
   /// Offered-deadline misses as Fast DDS reports them (over-counts in 2.9 at 1 ms; services
   /// count their own from sample numbers and the clock). The shipped loop writer profiles
   /// offer 2 ms, two control periods (deploy/qos/amdtdc_qos.xml says why not 1 ms).
