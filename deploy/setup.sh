@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libyaml-cpp-dev libcli11-dev
   gnuplot-nox rt-tests python3 curl
-  iproute2
+  iproute2 util-linux systemd
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   nlohmann-json3-dev libsodium-dev libboost-dev libssl-dev
   chromium

@@ -58,12 +58,13 @@ add_test(NAME DashboardBrowser
     ${CMAKE_BINARY_DIR}/test-out/dashboard-browser)
 set_tests_properties(DashboardBrowser PROPERTIES LABELS timing RUN_SERIAL TRUE TIMEOUT 300)
 
-# A site over three network namespaces (tests/site): the loop across hosts, a link outage, and a
-# secured site that rogue participants try to command or to read. Root only (namespaces);
-# skipped with a message otherwise. Realtime: alone.
+# A site over three network namespaces (tests/site): the loop across hosts, a link outage, a
+# secured site that rogue participants try to command or to read, and a secured site installed
+# with amdtdc site install and booted by a systemd per host. Root only (namespaces); skipped
+# with a message otherwise. Realtime: alone.
 add_executable(amdtdc-rogue site/rogue.cpp)
 target_link_libraries(amdtdc-rogue PRIVATE amdtdc::service amdtdc::security amdtdc::site)
-foreach(case loop link secure)
+foreach(case loop link secure boot)
   string(SUBSTRING ${case} 0 1 first)
   string(TOUPPER ${first} first)
   string(SUBSTRING ${case} 1 -1 rest)

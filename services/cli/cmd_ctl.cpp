@@ -1,16 +1,46 @@
 // amdtdc ctl status|arm|safe|resume: an operator's console to the supervisor of a running
-// system, over the status, event and directive topics.
+// system, over the status, event and directive topics; with --site, from one host of a site.
 #include <chrono>
 #include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
 
 #include "amdtdc/common/error.hpp"
 #include "amdtdc/common/realtime.hpp"
 #include "amdtdc/safety/modes.hpp"
+#include "amdtdc/service/site_participant.hpp"
+#include "amdtdc/site/site.hpp"
 #include "amdtdc/transport/participant.hpp"
 #include "commands.hpp"
 
 namespace amdtdc::cli {
 namespace {
+
+void PrintStatusJson(const transport::StatusMsg& s) {
+  nlohmann::json j = {{"mode", safety::ModeName(static_cast<safety::Mode>(s.mode))},
+                      {"mode_reason", s.mode_reason},
+                      {"mode_since_s", s.mode_since_s},
+                      {"alarms", s.alarms},
+                      {"k", s.k},
+                      {"t_s", s.t_s},
+                      {"top_accel_mps2", s.top_accel_mps2},
+                      {"force_n", s.force_n},
+                      {"late_commands", s.late_commands},
+                      {"lost_commands", s.lost_commands},
+                      {"latency_p50_us", s.latency_p50_us},
+                      {"latency_p99_us", s.latency_p99_us},
+                      {"services", nlohmann::json::array()}};
+  for (const auto& h : s.services) {
+    j["services"].push_back({{"service", h.service},
+                             {"pid", h.pid},
+                             {"state", transport::ServiceStateName(h.state)},
+                             {"alive", h.alive},
+                             {"heartbeat_age_s", h.heartbeat_age_s},
+                             {"k", h.k},
+                             {"rejected", h.rejected}});
+  }
+  std::printf("%s\n", j.dump(1).c_str());
+}
 
 void PrintStatus(const transport::StatusMsg& s) {
   std::printf("mode %s since t = %.3f s: %s\n", safety::ModeName(static_cast<safety::Mode>(s.mode)),
@@ -37,7 +67,12 @@ void PrintStatus(const transport::StatusMsg& s) {
 }  // namespace
 
 int Ctl(const CtlOptions& o) {
-  transport::Participant participant({o.domain, "amdtdc-ctl", {}});
+  std::optional<site::Site> s;
+  if (!o.site.empty()) s = site::LoadSite(o.site);
+  const int domain = s ? s->domain : o.domain;
+  transport::Participant participant(
+      s ? service::SiteParticipantOptions(*s, site::RequireHost(*s, o.host), "amdtdc-ctl", "ctl")
+        : transport::ParticipantOptions{o.domain, "amdtdc-ctl", {}});
   auto statuses = participant.MakeReader<transport::StatusMsg>(transport::kStatusTopic,
                                                                transport::profile::kStatusReader);
   auto events = participant.MakeReader<transport::EventMsg>(transport::kEventTopic,
@@ -53,14 +88,26 @@ int Ctl(const CtlOptions& o) {
     while (statuses->Take(status)) have = true;
   }
   if (!have) {
-    std::fprintf(stderr,
-                 "amdtdc ctl: no supervisor status on domain %d within %.1f s: is amdtdc-supervisor "
-                 "running there? (--domain N picks the domain)\n",
-                 o.domain, o.timeout_s);
+    if (s) {
+      const site::Host& sup = s->Coordinator();
+      std::fprintf(stderr,
+                   "amdtdc ctl: no supervisor status from site %s within %.1f s: is "
+                   "amdtdc-supervisor running on host %s (%s)?\n",
+                   s->file.c_str(), o.timeout_s, sup.name.c_str(), sup.address.c_str());
+    } else {
+      std::fprintf(stderr,
+                   "amdtdc ctl: no supervisor status on domain %d within %.1f s: is "
+                   "amdtdc-supervisor running there? (--domain N picks the domain)\n",
+                   domain, o.timeout_s);
+    }
     return 3;
   }
   if (o.action == "status") {
-    PrintStatus(status);
+    if (o.json) {
+      PrintStatusJson(status);
+    } else {
+      PrintStatus(status);
+    }
     return 0;
   }
 

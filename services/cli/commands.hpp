@@ -112,6 +112,9 @@ struct CtlOptions {
   std::string action;  ///< status, arm, safe, resume
   int domain = 0;
   double timeout_s = 3.0;
+  std::string site;  ///< a site's operator: the site file and the host ctl runs on
+  std::string host;
+  bool json = false;  ///< status: as JSON
 };
 
 struct DashboardUserOptions {
@@ -154,11 +157,22 @@ int DashboardUser(const DashboardUserOptions& o);
 
 struct SiteOptions {
   std::string file;
-  std::string host;  ///< check: also that this machine has its address
+  std::string host;  ///< check: also that this machine has its address; run, install: this host
   bool json = false;  ///< print the site as JSON (for scripts: the namespace harness)
+  bool no_arm = false;     ///< run, install: the loop starts with the actuator in STANDBY
+  std::string config;      ///< install: the scenario
+  std::string prefix = "/";  ///< install: the root to write under
+  std::string bin;         ///< install: the executables' folder (default: this amdtdc's)
+  std::string qos;         ///< install: the QoS file (default: the one the services would load)
+  std::string users;       ///< install: a dashboard operators file to install
+  int watchdog_s = 2;      ///< install: WatchdogSec of every unit
 };
 /// `amdtdc site check FILE [--host NAME]`: prints the placement, 0; InputError if invalid.
 int SiteCheck(const SiteOptions& o);
+/// `amdtdc site run FILE --host NAME`: an installed site's coordinator (cmd_site.cpp).
+int SiteRun(const SiteOptions& o);
+/// `amdtdc site install FILE --host NAME --config SCENARIO --prefix DIR`: systemd units.
+int SiteInstall(const SiteOptions& o);
 /// Every fault of docs/safety.md in realtime, one launch each, with its bounds (cmd_campaign.cpp).
 int FaultCampaign(const CampaignOptions& o);
 /// Starts the five services as processes, runs them, writes the results (cmd_launch.cpp).

@@ -111,6 +111,12 @@ int main(int argc, char** argv) {
   ctl->add_option("--domain", co.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
   ctl->add_option("--timeout", co.timeout_s, "seconds to wait for the supervisor (default 3)")
       ->check(CLI::PositiveNumber);
+  auto* ctl_site = ctl->add_option("--site", co.site,
+                                   "a site file: reach its supervisor from this host, with the "
+                                   "operators' identity (ctl) if the site is secured");
+  ctl->add_option("--host", co.host, "the site's host ctl runs on")->needs(ctl_site);
+  ctl->add_flag("--json", co.json, "status: print it as JSON");
+  ctl_site->needs("--host")->excludes("--domain");
 
   amdtdc::cli::DashboardUserOptions duo;
   auto* dashboard_user = app.add_subcommand(
@@ -136,6 +142,28 @@ int main(int argc, char** argv) {
   site_check->add_option("file", sio.file, "the site file (YAML)")->required();
   site_check->add_option("--host", sio.host, "the host this machine is");
   site_check->add_flag("--json", sio.json, "print the site as JSON");
+  auto* site_run = site->add_subcommand(
+      "run", "an installed site's coordinator (its systemd unit runs it on the supervisor's "
+             "host): START once every service is ready, and to each one that restarts");
+  site_run->add_option("file", sio.file, "the site file (YAML)")->required();
+  site_run->add_option("--host", sio.host, "this host: the one with the supervisor")->required();
+  site_run->add_flag("--no-arm", sio.no_arm,
+                     "start with the actuator in STANDBY (arm later with amdtdc ctl arm)");
+  auto* site_install = site->add_subcommand(
+      "install", "write this host's systemd units, environment, QoS and security files");
+  site_install->add_option("file", sio.file, "the site file (YAML)")->required();
+  site_install->add_option("--host", sio.host, "the host to install")->required();
+  site_install->add_option("--config", sio.config, "the scenario the services run")->required();
+  site_install->add_option("--prefix", sio.prefix,
+                           "root to write under (default /: this machine; a folder stages it)");
+  site_install->add_option("--bin", sio.bin,
+                           "folder of the amdtdc executables (default: this amdtdc's)");
+  site_install->add_option("--qos", sio.qos, "QoS profiles file (default: the services' own)");
+  site_install->add_option("--users", sio.users,
+                           "dashboard operators file to install (amdtdc dashboard-user add)");
+  site_install->add_option("--watchdog", sio.watchdog_s, "WatchdogSec of every unit (default 2)");
+  site_install->add_flag("--no-arm", sio.no_arm,
+                         "the coordinator starts the loop with the actuator in STANDBY");
 
   amdtdc::cli::RecordingCsvOptions rco;
   auto* recording_csv = app.add_subcommand(
@@ -266,6 +294,8 @@ int main(int argc, char** argv) {
     }
     if (*campaign) return amdtdc::cli::FaultCampaign(cao);
     if (*site_check) return amdtdc::cli::SiteCheck(sio);
+    if (*site_run) return amdtdc::cli::SiteRun(sio);
+    if (*site_install) return amdtdc::cli::SiteInstall(sio);
   } catch (const amdtdc::InputError& e) {
     std::fprintf(stderr, "amdtdc: error: %s\n", e.what());
     return 2;

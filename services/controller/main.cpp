@@ -68,6 +68,7 @@ class ControllerService {
     service::AllocationMeter meter(counters_);
     std::uint64_t since_directives = 0;
     while (!service::StopRequested()) {
+      counters_.Alive(rt::MonotonicNs());
       if (!input_->Wait(poll)) {
         if (service::StopDirected(*directives_, o_.name)) break;
         OnSilence();

@@ -283,11 +283,16 @@ int DashboardService::Run() {
 
   // Every 5 ms, not on every sample: the readers hold 4 s of the loop, and a wake-up per
   // sample (3 kHz) cost this process a third more CPU on a 2-core host the loop shares.
+  // Under systemd: READY once serving, the watchdog fed from this loop.
+  service::SystemdNotice systemd;
+  const std::string serving = "serving on port " + std::to_string(server_->port());
   for (std::int64_t next = rt::MonotonicNs(); !service::StopRequested();) {
     rt::SleepUntilNs(next += kPumpPeriodNs);
     Pump();
+    systemd.Tick(rt::MonotonicNs(), true, rt::MonotonicNs(), serving);
     if (run_directives_ && service::StopDirected(*run_directives_, "dashboard")) break;
   }
+  systemd.Stopping();
   sink_->server = nullptr;
   server_->Stop();
   spdlog::info("stopped");

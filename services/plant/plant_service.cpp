@@ -30,9 +30,7 @@ PlantService::PlantService(const service::ServiceOptions& options, const sim::Si
     : options_(options),
       setup_(setup),
       counters_(counters),
-      steps_(options.duration_s > 0
-                 ? static_cast<std::uint64_t>(std::llround(options.duration_s / setup.dt_s))
-                 : static_cast<std::uint64_t>(setup.steps)),
+      steps_(service::StepsToRun(options, setup.dt_s, setup.steps)),
       period_ns_(std::llround(setup.dt_s * 1e9)),
       outputs_(participant.MakeWriter<transport::PlantOutputMsg>(transport::kPlantOutputTopic,
                                                                  service::LoopWriterProfile(options.pacing))),
@@ -238,6 +236,7 @@ bool PlantService::WaitForWind(std::uint64_t k, bool block) {
         throw std::runtime_error("no wind load for step " + std::to_string(k) +
                                  " after 10 s: is amdtdc-wind running on this domain?");
       }
+      counters_.Alive(rt::MonotonicNs());  // waiting on purpose: not a hung loop
       wind_->Wait(std::chrono::milliseconds(50));
       continue;
     }
@@ -245,7 +244,12 @@ bool PlantService::WaitForWind(std::uint64_t k, bool block) {
                           block_.count <= kMaxWindBlock &&
                           block_.forces_n.size() == block_.count * columns &&
                           std::abs(block_.dt_s - setup_.dt_s) <= 1e-9 * setup_.dt_s &&
-                          block_.first_k >= wind_until_k_;
+                          block_.first_k >= wind_until_k_ &&
+                          // A stream that began for a plant that ran before this one (this
+                          // plant restarted; its wind restarts with it): the first block is
+                          // step 0's, and no gap is longer than the ring.
+                          (wind_until_k_ > 0 || block_.first_k == 0) &&
+                          block_.first_k < wind_until_k_ + wind_capacity_ - kMaxWindBlock;
     const bool finite = std::all_of(block_.forces_n.begin(), block_.forces_n.end(),
                                     [](double f) { return std::isfinite(f); });
     if (!shape_ok || !finite) {
@@ -345,6 +349,7 @@ void PlantService::RunLockstep() {
   const auto every = static_cast<std::uint64_t>(setup_.output_every);
   for (std::uint64_t k = 0; k < steps_ && !service::StopRequested() && !stop_directed_; ++k) {
     const std::int64_t now = static_cast<std::int64_t>(k) * period_ns_;
+    counters_.Alive(rt::MonotonicNs());
     TakeDirectives(now);
     if (!WaitForWind(k, true)) return;
     const double* wind = WindRow(k);
@@ -408,6 +413,7 @@ void PlantService::RunRealtime() {
     const std::int64_t t_pub = rt::MonotonicNs();
     loop_->Published(t_pub);
     Publish(out, t_pub);
+    counters_.Alive(t_pub);
     bool have_on_time = false;
     // Until the period ends, and one more look after it: a command that arrived while this
     // process was stalled by the host counts before the watchdog judges the silence.
@@ -484,6 +490,7 @@ int PlantService::Run() {
   counters_.state.store(ServiceState::kFinished);
   while (!stop_directed_ && !service::StopRequested() &&
          !service::StopDirected(*directives_, options_.name)) {
+    counters_.Alive(rt::MonotonicNs());
     directives_->Wait(std::chrono::milliseconds(50));
   }
   return 0;

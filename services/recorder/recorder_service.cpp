@@ -267,6 +267,7 @@ int RecorderService::Run() {
 
   bool ready = false;
   while (!service::StopRequested()) {
+    counters_.Alive(rt::MonotonicNs());
     if (!ready) {
       const std::string missing = Unmatched();
       counters_.SetDetail(missing.empty() ? "" : "waiting for writers of " + missing);

@@ -58,6 +58,7 @@ class Supervisor {
     while (!service::StopRequested()) {
       outputs_->Wait(std::chrono::milliseconds(5));
       const std::int64_t now = rt::MonotonicNs();
+      counters_.Alive(now);
       ForgiveOwnStall(now - last_iteration, now);
       last_iteration = now;
       TakeOutputs(now);
@@ -101,6 +102,7 @@ class Supervisor {
     while (rt::MonotonicNs() < until && !service::StopRequested()) {
       heartbeats_->Wait(std::chrono::milliseconds(20));
       const std::int64_t now = rt::MonotonicNs();
+      counters_.Alive(now);
       TakeHeartbeats(now);
       TakeOutputs(now);
       if (tracked_["plant"].received_ns >= 0 &&

@@ -30,6 +30,23 @@ int RunWind(const service::ServiceOptions& o, const sim::SimSetup& setup, std::u
   };
   if (!service::WaitForStart(*directives, o.name, counters, unmatched)) return 0;
   counters.state.store(transport::ServiceState::kRunning);
+  // Installed (--forever): the wind is the plant's, from its step 0. A plant that restarts
+  // starts again at step 0, so the wind leaves with a failure and systemd starts it afresh.
+  std::unique_ptr<transport::Reader<transport::HeartbeatMsg>> heartbeats;
+  if (o.forever) {
+    heartbeats = participant.MakeReader<transport::HeartbeatMsg>(
+        transport::kHeartbeatTopic, transport::profile::kStatusReader);
+  }
+  std::uint32_t plant_pid = 0;
+  transport::HeartbeatMsg hb;
+  auto plant_restarted = [&] {
+    while (heartbeats && heartbeats->Take(hb)) {
+      if (hb.service != "plant" || hb.state == transport::ServiceState::kStarting) continue;
+      if (plant_pid == 0 && hb.state == transport::ServiceState::kRunning) plant_pid = hb.pid;
+      if (plant_pid != 0 && hb.pid != plant_pid) return true;
+    }
+    return false;
+  };
 
   const int columns = setup.wind.columns();
   const std::int64_t period_ns = std::llround(setup.dt_s * 1e9);
@@ -57,12 +74,22 @@ int RunWind(const service::ServiceOptions& o, const sim::SimSetup& setup, std::u
     }
     while (!writer->Write(block)) {  // KEEP_ALL: waits while the plant's queue is full
       if (service::StopRequested()) return 0;
+      counters.Alive(rt::MonotonicNs());
     }
+    counters.Alive(rt::MonotonicNs());
     counters.samples_out.fetch_add(1, std::memory_order_relaxed);
     counters.k.store(first + block.count - 1, std::memory_order_relaxed);
+    if (plant_restarted()) {
+      spdlog::warn("the plant restarted (pid {} after {}): leaving, to be started afresh for its "
+                   "step 0", hb.pid, plant_pid);
+      counters.state.store(transport::ServiceState::kFailed);
+      counters.SetDetail("the plant restarted");
+      return 3;
+    }
   }
   counters.state.store(transport::ServiceState::kFinished);
   while (!service::StopRequested() && !service::StopDirected(*directives, o.name)) {
+    counters.Alive(rt::MonotonicNs());
     directives->Wait(std::chrono::milliseconds(100));
   }
   return 0;
@@ -78,10 +105,14 @@ int main(int argc, char** argv) {
     const config::Scenario scenario = service::LoadScenario(o);
     const sim::SimSetup setup = sim::BuildSetup(scenario, true);
     spdlog::info("scenario {}:\n{}", scenario.file.string(), scenario.Describe());
-    const std::uint64_t steps =
-        o.duration_s > 0 ? static_cast<std::uint64_t>(std::llround(o.duration_s / setup.dt_s))
-                         : static_cast<std::uint64_t>(setup.steps);
-    if (!setup.wind.Covers(static_cast<std::int64_t>(steps))) {
+    const std::uint64_t steps = service::StepsToRun(o, setup.dt_s, setup.steps);
+    if (o.forever && !setup.wind.periodic()) {
+      throw InputError("--forever: the wind load of wind.csv ends after " +
+                       std::to_string(setup.wind.rows() * setup.dt_s) +
+                       " s; an installed site needs generated wind (wind.source kaimal or across, "
+                       "which repeats seamlessly)");
+    }
+    if (!o.forever && !setup.wind.Covers(static_cast<std::int64_t>(steps))) {
       throw InputError("--duration " + std::to_string(o.duration_s) +
                        " s is longer than the wind load in wind.csv");
     }

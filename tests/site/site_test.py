@@ -6,6 +6,8 @@ namespaces' addresses, discovery by unicast only.
     tests/site/site_test.py loop   20 s realtime: the loop works across the hosts
     tests/site/site_test.py link   the control host's link down for 0.3 s: hold, SAFE, ACTIVE
     tests/site/site_test.py secure a secured site (DDS Security): rogues cannot command or read
+    tests/site/site_test.py boot   a secured site installed (amdtdc site install) and booted by a
+                                   real systemd per host: READY, watchdog, restart on failure
 
 Exit 0 when every check passed (each failure printed), 1 otherwise, 77 (skipped) where
 network namespaces cannot be made (not root), 2 on bad usage.
@@ -23,6 +25,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 AMDTDC = os.environ.get("AMDTDC", os.path.join(ROOT, "build", "bin", "amdtdc"))
 ROGUE = os.path.join(os.path.dirname(AMDTDC), "amdtdc-rogue")
+BOOT = os.path.join(HERE, "boot.sh")
+SYSTEMD = "/lib/systemd/systemd"
 NETNS = os.path.join(HERE, "netns.py")
 SITE = os.path.join(HERE, "loop-hosts.yaml")
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "paper-5dof.yaml")
@@ -205,14 +209,8 @@ def amdtdc(*args):
 
 def test_secure(site, out):
     # The site's keystore, and a rogue one: another CA that claims to be the controller.
-    secure = os.path.join(out, "site.yaml")
-    with open(SITE) as f:
-        text = f.read().replace("domain: 37", "domain: 39")
-    with open(secure, "w") as f:
-        f.write(text + "security: {keystore: keys}\n")
+    secure = secured_site(out, 39)
     keys, rogue_keys = os.path.join(out, "keys"), os.path.join(out, "rogue-keys")
-    amdtdc("keys", "init", keys)
-    amdtdc("keys", "issue", keys, "--site", secure)
     amdtdc("keys", "init", rogue_keys, "--org", "amdtdc")
     amdtdc("keys", "issue", rogue_keys, "--identity", "controller")
     # Forces no controller would ask for, to find in the plant's record if one got through.
@@ -290,8 +288,185 @@ def test_secure(site, out):
     check(s["controlled"]["stable"], "the loop stayed stable")
 
 
+def secured_site(out, domain):
+    """A copy of the test site on `domain`, secured by a fresh keystore with every identity."""
+    secure = os.path.join(out, "site.yaml")
+    with open(SITE) as f:
+        text = f.read().replace("domain: 37", f"domain: {domain}")
+    with open(secure, "w") as f:
+        f.write(text + "security: {keystore: keys}\n")
+    keys = os.path.join(out, "keys")
+    amdtdc("keys", "init", keys)
+    amdtdc("keys", "issue", keys, "--site", secure)
+    return secure
+
+
+class Booted:
+    """systemd as the init of one host: its own pid, mount and UTS namespaces inside the host's
+    network namespace, seeing only the units installed under `prefix`."""
+
+    def __init__(self, host, prefix, log):
+        self.host = host
+        self.log = open(log, "w")
+        self.proc = subprocess.Popen(
+            ["ip", "netns", "exec", f"amdtdc-{host}", "unshare", "--pid", "--fork", "--mount",
+             "--uts", "--mount-proc", BOOT, prefix], stdout=self.log, stderr=subprocess.STDOUT)
+        self.init_pid = None
+
+    def pid(self):
+        """The pid of this host's systemd (seen from outside), once it runs."""
+        if self.init_pid is None:
+            r = subprocess.run(["pgrep", "-P", str(self.proc.pid)], capture_output=True, text=True)
+            for child in r.stdout.split():  # unshare's fork: the namespace's init
+                exe = os.path.realpath(f"/proc/{child}/exe") if os.path.exists(f"/proc/{child}") else ""
+                if exe.endswith("/systemd"):
+                    self.init_pid = int(child)
+        return self.init_pid
+
+    def systemctl(self, *args):
+        return subprocess.run(["nsenter", "-t", str(self.pid()), "-m", "-p", "systemctl", *args],
+                              capture_output=True, text=True)
+
+    def show(self, unit):
+        r = self.systemctl("show", unit, "-p", "ActiveState", "-p", "SubState", "-p",
+                           "NRestarts", "-p", "StatusText", "-p", "Result", "-p", "MainPID")
+        return dict(line.split("=", 1) for line in r.stdout.splitlines() if "=" in line)
+
+    def stop(self):
+        if self.pid():
+            os.kill(self.pid(), 9)  # the namespace's init: the kernel ends all of its processes
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+        self.log.close()
+
+
+def ctl_status(site_file, host="office"):
+    r = subprocess.run(["ip", "netns", "exec", f"amdtdc-{host}", AMDTDC, "ctl", "status",
+                        "--site", site_file, "--host", host, "--json", "--timeout", "3"],
+                       capture_output=True, text=True)
+    try:
+        return json.loads(r.stdout) if r.returncode == 0 else None
+    except ValueError:
+        return None
+
+
+def wait_until(predicate, timeout_s, every_s=0.5):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(every_s)
+    return None
+
+
+def loop_is_active(site_file, timeout_s=40):
+    """Waits until the loop is under control again: the supervisor ACTIVE or DEGRADED (control
+    goes on, with an alarm: on a loaded 2-core host late commands make DEGRADED episodes
+    frequent), every service alive, and the loop's sample advanced since the status before.
+    One status every 2 s: each `amdtdc ctl` joins the secured site with a handshake that costs
+    every participant CPU."""
+    last = {}
+
+    def active():
+        s = ctl_status(site_file)
+        ok = (s is not None and s["mode"] in ("ACTIVE", "DEGRADED") and "k" in last and
+              s["k"] > last["k"] and len(s["services"]) >= 4 and
+              all(h["alive"] and h["state"] == "running" for h in s["services"]))
+        last.clear()
+        last.update(s or {})
+        return s if ok else None
+    return wait_until(active, timeout_s, every_s=2.0)
+
+
+def test_boot(site, out):
+    if not os.path.exists(SYSTEMD) or shutil.which("systemd-analyze") is None:
+        check(False, f"systemd is installed ({SYSTEMD}, systemd-analyze: deploy/setup.sh installs "
+              "the systemd package)")
+        return
+    secure = secured_site(out, 41)
+    units = {}
+    for h in site["hosts"]:
+        prefix = os.path.join(out, "root-" + h["name"])
+        r = subprocess.run([AMDTDC, "site", "install", secure, "--host", h["name"], "--config",
+                            SCENARIO, "--prefix", prefix], capture_output=True, text=True)
+        check(r.returncode == 0, f"amdtdc site install --host {h['name']} ({r.stderr.strip()})")
+        unit_dir = os.path.join(prefix, "etc", "systemd", "system")
+        units[h["name"]] = sorted(os.listdir(unit_dir)) if os.path.isdir(unit_dir) else []
+        # systemd's own parser: every key known, every value valid, every executable there.
+        files = [os.path.join(unit_dir, u) for u in units[h["name"]]]
+        v = subprocess.run(["systemd-analyze", "verify", *files], capture_output=True, text=True)
+        check(v.returncode == 0 and not v.stderr.strip() and not v.stdout.strip(),
+              f"systemd-analyze verify accepts host {h['name']}'s units {units[h['name']]} "
+              f"({(v.stdout + v.stderr).strip()[:400]})")
+        keys = os.path.join(prefix, "etc", "amdtdc", "keys")
+        check(not os.path.exists(os.path.join(keys, "private")) and
+              sorted(os.listdir(os.path.join(keys, "enclaves"))) ==
+              sorted(h["services"] + [f"launcher-{h['name']}"] +
+                     (["ctl"] if h["name"] == site["coordinator"] else [])),
+              f"host {h['name']} got only its own identities, and no CA key")
+    if failures:
+        return
+    booted = {}
+    try:
+        for h in site["hosts"]:
+            booted[h["name"]] = Booted(h["name"], os.path.join(out, "root-" + h["name"]),
+                                       os.path.join(out, h["name"] + "-boot.log"))
+
+        def every_unit(state):
+            for name, b in booted.items():
+                for u in units[name]:
+                    if u.endswith(".service") and b.show(u).get("ActiveState") != state:
+                        return False
+            return True
+
+        up = wait_until(lambda: every_unit("active"), 60)
+        states = {f"{n}/{u}": f"{b.show(u).get('ActiveState')} {b.show(u).get('StatusText')}"
+                  for n, b in booted.items() for u in units[n] if u.endswith(".service")}
+        check(up, f"every unit of every host is active: each said READY once matched ({states})")
+        status = loop_is_active(secure)
+        check(status, f"the coordinator started the loop: the actuator is under control "
+              f"({ctl_status(secure)})")
+        if not status:
+            return
+        roof, control = booted["roof"], booted["control"]
+
+        def restarted(b, unit, n):
+            s = b.show(unit)
+            return s if s.get("NRestarts") == str(n) and s.get("ActiveState") == "active" else None
+
+        # A crash: systemd restarts the controller, which takes START and controls again.
+        control.systemctl("kill", "-s", "KILL", "amdtdc-controller.service")
+        s = wait_until(lambda: restarted(control, "amdtdc-controller.service", 1), 20)
+        check(s, f"a killed controller is restarted by systemd ({control.show('amdtdc-controller.service')})")
+        s = loop_is_active(secure)
+        check(s, f"the loop is under control again after the controller's restart ({s})")
+        # A hang: the sensor stops feeding its watchdog; systemd kills and restarts it.
+        t_hang = time.monotonic()
+        control.systemctl("kill", "-s", "STOP", "amdtdc-sensor.service")
+        s = wait_until(lambda: restarted(control, "amdtdc-sensor.service", 1), 20)
+        check(s and time.monotonic() - t_hang < 2 + 1 + 6,
+              f"a hung sensor is restarted by its watchdog (WatchdogSec=2) within "
+              f"{time.monotonic() - t_hang:.1f} s ({control.show('amdtdc-sensor.service')})")
+        s = loop_is_active(secure)
+        check(s, f"the loop is under control again after the sensor's restart ({s})")
+        # The plant: it restarts at step 0, and its wind restarts with it.
+        roof.systemctl("kill", "-s", "KILL", "amdtdc-plant.service")
+        s = wait_until(lambda: restarted(roof, "amdtdc-plant.service", 1) and
+                       restarted(roof, "amdtdc-wind.service", 1), 30)
+        check(s, f"a killed plant is restarted, and its wind with it "
+              f"({roof.show('amdtdc-plant.service')}, {roof.show('amdtdc-wind.service')})")
+        s = loop_is_active(secure)
+        check(s, f"the loop is under control again after the plant's restart ({s})")
+    finally:
+        for b in booted.values():
+            b.stop()
+
+
 def main(argv):
-    if len(argv) != 2 or argv[1] not in ("loop", "link", "secure"):
+    if len(argv) != 2 or argv[1] not in ("loop", "link", "secure", "boot"):
         print(__doc__, file=sys.stderr)
         return 2
     if not os.path.exists(AMDTDC):
@@ -307,7 +482,8 @@ def main(argv):
         return 1
     out = tempfile.mkdtemp(prefix=f"amdtdc-site-{argv[1]}-")
     try:
-        {"loop": test_loop, "link": test_link, "secure": test_secure}[argv[1]](site, out)
+        {"loop": test_loop, "link": test_link, "secure": test_secure,
+         "boot": test_boot}[argv[1]](site, out)
     finally:
         netns("down", SITE)
     if failures:

@@ -35,7 +35,7 @@ std::vector<std::string> Every() { return {std::begin(kTopics), std::end(kTopics
 // hosts report to the coordinating one on amdtdc/host_report.
 std::vector<Grant> MakePolicy() {
   return {
-      {"wind", {kWind, kHeartbeat, kEvent}, {kDirective}},
+      {"wind", {kWind, kHeartbeat, kEvent}, {kDirective, kHeartbeat}},
       {"plant", {kPlantOutput, kPlantState, kHeartbeat, kEvent},
        {kCommand, kWind, kDirective, kActuator}},
       {"sensor", {kMeasurement, kHeartbeat, kEvent}, {kPlantOutput, kDirective}},

@@ -41,8 +41,13 @@ int ParseOptions(int argc, char** argv, ServiceOptions& o) {
   std::string mode = "realtime";
   app.add_option("--mode", mode, "pacing: realtime or lockstep")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
-  app.add_option("--duration", o.duration_s, "seconds to run (default: sim.duration_s)")
-      ->check(CLI::PositiveNumber);
+  auto* duration =
+      app.add_option("--duration", o.duration_s, "seconds to run (default: sim.duration_s)")
+          ->check(CLI::PositiveNumber);
+  app.add_flag("--forever", o.forever,
+               "run until stopped (SIGTERM or a STOP directive), realtime only: an installed "
+               "site's services (amdtdc site install)")
+      ->excludes(duration);
   app.add_option("--out", o.out, "folder for the service's record");
   app.add_flag("--allow-unstable", o.allow_unstable, "allow b̂ ≤ b/2 (stability studies)");
   app.add_option("--qos", o.qos_file, "QoS profiles file (default deploy/qos/amdtdc_qos.xml)");
@@ -59,7 +64,18 @@ int ParseOptions(int argc, char** argv, ServiceOptions& o) {
   }
   g_site_host = o.host;
   o.pacing = mode == "lockstep" ? Pacing::kLockstep : Pacing::kRealtime;
+  if (o.forever && o.pacing == Pacing::kLockstep) {
+    std::fprintf(stderr, "amdtdc-%s: error: --forever needs --mode realtime (a lockstep run is "
+                         "a study of a given duration)\n", o.name.c_str());
+    return 2;
+  }
   return -1;
+}
+
+std::uint64_t StepsToRun(const ServiceOptions& o, double dt_s, std::int64_t scenario_steps) {
+  if (o.forever) return kForeverSteps;
+  return o.duration_s > 0 ? static_cast<std::uint64_t>(std::llround(o.duration_s / dt_s))
+                          : static_cast<std::uint64_t>(scenario_steps);
 }
 
 transport::ParticipantOptions ParticipantFor(const ServiceOptions& o,
@@ -92,6 +108,21 @@ void Counters::SetDetail(const std::string& d) {
   detail = d;
 }
 
+SystemdNotice::SystemdNotice()
+    : socket_(systemd::NotifySocket::FromEnvironment()),
+      notifier_(socket_ ? systemd::WatchdogIntervalNs() : 0) {}
+
+void SystemdNotice::Tick(std::int64_t now_ns, bool ready, std::int64_t alive_ns,
+                         std::string_view status) {
+  if (!socket_) return;
+  const std::string message = notifier_.Tick(now_ns, ready, alive_ns, status);
+  if (!message.empty()) socket_->Send(message);
+}
+
+void SystemdNotice::Stopping() {
+  if (socket_) socket_->Send("STOPPING=1");
+}
+
 HeartbeatPublisher::HeartbeatPublisher(transport::Participant& p, std::string service,
                                        Counters& counters, std::chrono::milliseconds period)
     : writer_(p.MakeWriter<transport::HeartbeatMsg>(transport::kHeartbeatTopic,
@@ -105,6 +136,7 @@ HeartbeatPublisher::HeartbeatPublisher(transport::Participant& p, std::string se
 HeartbeatPublisher::~HeartbeatPublisher() {
   stop_.store(true);
   thread_.join();
+  systemd_.Stopping();
   // The last heartbeat carries the final counts (a launcher reports them): it must arrive
   // before the participant is deleted, which discards what is unacknowledged.
   PublishNow();
@@ -148,6 +180,19 @@ void HeartbeatPublisher::Run() {
   auto next = std::chrono::steady_clock::now();
   while (!stop_.load()) {
     PublishNow();
+    if (systemd_.active()) {
+      const transport::ServiceState state = counters_.state.load();
+      std::string status = transport::ServiceStateName(state);
+      {
+        std::lock_guard<std::mutex> d(counters_.detail_mutex);
+        if (!counters_.detail.empty()) status += ": " + counters_.detail;
+      }
+      const bool ready = state == transport::ServiceState::kReady ||
+                         state == transport::ServiceState::kRunning ||
+                         state == transport::ServiceState::kFinished;
+      systemd_.Tick(rt::MonotonicNs(), ready, counters_.alive_ns.load(std::memory_order_relaxed),
+                    status);
+    }
     next += period_;
     while (!stop_.load() && std::chrono::steady_clock::now() < next) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -279,6 +324,7 @@ bool WaitForStart(transport::Reader<transport::DirectiveMsg>& directives, const 
                   Counters& counters, const std::function<std::string()>& unmatched) {
   bool started = false;
   while (!StopRequested()) {
+    counters.Alive(rt::MonotonicNs());
     std::string missing = unmatched();
     while (missing.size() >= 2 && missing.compare(missing.size() - 2, 2, "; ") == 0) {
       missing.resize(missing.size() - 2);

@@ -47,6 +47,7 @@ int RunRelay(const ServiceOptions& o, const RelaySpec& spec, Answer&& answer) {
   Out out{};
   AllocationMeter meter(counters);
   while (!StopRequested()) {
+    counters.Alive(rt::MonotonicNs());
     if (!input->Wait(std::chrono::milliseconds(100))) {
       if (StopDirected(*directives, o.name)) break;
       counters.deadline_missed.store(deadline.Total(rt::MonotonicNs()), std::memory_order_relaxed);

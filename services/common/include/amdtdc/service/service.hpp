@@ -9,6 +9,7 @@
 #include <functional>
 #include <mutex>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -17,6 +18,7 @@
 #include <fmt/format.h>
 
 #include "amdtdc/common/alloc_counter.hpp"
+#include "amdtdc/common/systemd.hpp"
 #include "amdtdc/config/scenario.hpp"
 #include "amdtdc/safety/alarms.hpp"
 #include "amdtdc/transport/messages.hpp"
@@ -35,6 +37,8 @@ struct ServiceOptions {
   std::vector<std::string> sets;
   Pacing pacing = Pacing::kRealtime;
   double duration_s = 0.0;  ///< 0: the scenario's sim.duration_s
+  /// Run until stopped (SIGTERM or STOP), not for a duration: an installed site (realtime only).
+  bool forever = false;
   std::string out;
   bool allow_unstable = false;
   std::string qos_file;
@@ -66,6 +70,13 @@ inline const char* LoopReaderProfile(Pacing p) {
                                 : transport::profile::kLoopReader;
 }
 
+/// Steps "forever" amounts to: 2^62 periods, longer than any building stands.
+inline constexpr std::uint64_t kForeverSteps = std::uint64_t{1} << 62;
+
+/// The steps a plant or wind service runs: kForeverSteps with --forever, else --duration (or
+/// the scenario's `scenario_steps`) in periods of dt_s.
+std::uint64_t StepsToRun(const ServiceOptions& o, double dt_s, std::int64_t scenario_steps);
+
 /// Parses the command line. Returns an exit code >= 0 if the process should exit now (help,
 /// bad option), -1 to go on.
 int ParseOptions(int argc, char** argv, ServiceOptions& o);
@@ -87,6 +98,10 @@ struct Counters {
   std::atomic<transport::ServiceState> state{transport::ServiceState::kStarting};
   std::atomic<std::uint8_t> mode{0};  ///< safety::Mode: plant = actuator guard, supervisor = system
   std::atomic<bool> latched{false};   ///< plant: the actuator's SAFE is latched (heartbeat)
+  /// CLOCK_MONOTONIC when the service's loop last went round (-1: never): under systemd the
+  /// watchdog is fed only while it advances (systemd::Notifier).
+  std::atomic<std::int64_t> alive_ns{-1};
+  void Alive(std::int64_t now_ns) { alive_ns.store(now_ns, std::memory_order_relaxed); }
   /// Guarded by detail_mutex: what the service is waiting for, or why it failed.
   std::string detail;
   std::mutex detail_mutex;
@@ -115,7 +130,25 @@ class AllocationMeter {
   std::uint64_t base_ = 0;
 };
 
-/// Publishes a HeartbeatMsg every `period` from a thread of its own.
+/// Under systemd (an installed site's Type=notify units, docs/deploy.md): READY=1 once the
+/// service is ready, STATUS= its state, and the watchdog fed only while its loop goes round
+/// (systemd::Notifier). Does nothing when systemd did not start the process.
+class SystemdNotice {
+ public:
+  SystemdNotice();
+  /// ready: matched with its peers; alive_ns: its loop's last round (Counters::alive_ns).
+  void Tick(std::int64_t now_ns, bool ready, std::int64_t alive_ns, std::string_view status);
+  /// STOPPING=1: the service is leaving on purpose.
+  void Stopping();
+  bool active() const { return socket_.has_value(); }
+
+ private:
+  std::optional<systemd::NotifySocket> socket_;
+  systemd::Notifier notifier_;
+};
+
+/// Publishes a HeartbeatMsg every `period` from a thread of its own, and keeps systemd told
+/// (SystemdNotice) from the same thread.
 class HeartbeatPublisher {
  public:
   HeartbeatPublisher(transport::Participant& p, std::string service, Counters& counters,
@@ -130,6 +163,7 @@ class HeartbeatPublisher {
   std::string host_;
   Counters& counters_;
   std::chrono::milliseconds period_;
+  SystemdNotice systemd_;
   std::uint64_t seq_ = 0;
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
