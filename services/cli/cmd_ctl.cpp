@@ -77,7 +77,9 @@ int Ctl(const CtlOptions& o) {
                                                                transport::profile::kStatusReader);
   auto events = participant.MakeReader<transport::EventMsg>(transport::kEventTopic,
                                                             transport::profile::kEventReader);
-  const auto timeout = std::chrono::duration<double>(o.timeout_s);
+  // Joining a secured site means a handshake with each of its participants: seconds.
+  const double timeout_s = o.timeout_s > 0 ? o.timeout_s : (s ? 10.0 : 3.0);
+  const auto timeout = std::chrono::duration<double>(timeout_s);
   const auto t0 = std::chrono::steady_clock::now();
   auto expired = [&] { return std::chrono::steady_clock::now() - t0 > timeout; };
 
@@ -93,12 +95,12 @@ int Ctl(const CtlOptions& o) {
       std::fprintf(stderr,
                    "amdtdc ctl: no supervisor status from site %s within %.1f s: is "
                    "amdtdc-supervisor running on host %s (%s)?\n",
-                   s->file.c_str(), o.timeout_s, sup.name.c_str(), sup.address.c_str());
+                   s->file.c_str(), timeout_s, sup.name.c_str(), sup.address.c_str());
     } else {
       std::fprintf(stderr,
                    "amdtdc ctl: no supervisor status on domain %d within %.1f s: is "
                    "amdtdc-supervisor running there? (--domain N picks the domain)\n",
-                   domain, o.timeout_s);
+                   domain, timeout_s);
     }
     return 3;
   }
@@ -146,7 +148,7 @@ int Ctl(const CtlOptions& o) {
     }
   }
   std::fprintf(stderr, "amdtdc ctl %s: the supervisor did not reach %s within %.1f s (mode %s: %s)\n",
-               o.action.c_str(), safety::ModeName(want), o.timeout_s,
+               o.action.c_str(), safety::ModeName(want), timeout_s,
                safety::ModeName(static_cast<safety::Mode>(status.mode)), status.mode_reason.c_str());
   return 1;
 }

@@ -111,7 +111,7 @@ struct CampaignOptions {
 struct CtlOptions {
   std::string action;  ///< status, arm, safe, resume
   int domain = 0;
-  double timeout_s = 3.0;
+  double timeout_s = 0.0;  ///< 0: 3 s, or 10 s in a site (joining a secured one takes seconds)
   std::string site;  ///< a site's operator: the site file and the host ctl runs on
   std::string host;
   bool json = false;  ///< status: as JSON

@@ -109,7 +109,8 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"status", "arm", "safe", "resume"}));
   ctl->add_option("--domain", co.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
-  ctl->add_option("--timeout", co.timeout_s, "seconds to wait for the supervisor (default 3)")
+  ctl->add_option("--timeout", co.timeout_s,
+                  "seconds to wait for the supervisor (default 3; 10 with --site)")
       ->check(CLI::PositiveNumber);
   auto* ctl_site = ctl->add_option("--site", co.site,
                                    "a site file: reach its supervisor from this host, with the "

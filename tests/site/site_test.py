@@ -288,11 +288,14 @@ def test_secure(site, out):
     check(s["controlled"]["stable"], "the loop stayed stable")
 
 
-def secured_site(out, domain):
-    """A copy of the test site on `domain`, secured by a fresh keystore with every identity."""
+def secured_site(out, domain, office=None):
+    """A copy of the test site on `domain`, secured by a fresh keystore with every identity;
+    `office`: the office host's services instead of the supervisor alone."""
     secure = os.path.join(out, "site.yaml")
     with open(SITE) as f:
         text = f.read().replace("domain: 37", f"domain: {domain}")
+    if office:
+        text = text.replace("services: [supervisor]", f"services: [{', '.join(office)}]")
     with open(secure, "w") as f:
         f.write(text + "security: {keystore: keys}\n")
     keys = os.path.join(out, "keys")
@@ -344,7 +347,7 @@ class Booted:
 
 def ctl_status(site_file, host="office"):
     r = subprocess.run(["ip", "netns", "exec", f"amdtdc-{host}", AMDTDC, "ctl", "status",
-                        "--site", site_file, "--host", host, "--json", "--timeout", "3"],
+                        "--site", site_file, "--host", host, "--json"],
                        capture_output=True, text=True)
     try:
         return json.loads(r.stdout) if r.returncode == 0 else None
@@ -362,23 +365,36 @@ def wait_until(predicate, timeout_s, every_s=0.5):
     return None
 
 
-def loop_is_active(site_file, timeout_s=40):
-    """Waits until the loop is under control again: the supervisor ACTIVE or DEGRADED (control
-    goes on, with an alarm: on a loaded 2-core host late commands make DEGRADED episodes
-    frequent), every service alive, and the loop's sample advanced since the status before.
-    One status every 2 s: each `amdtdc ctl` joins the secured site with a handshake that costs
-    every participant CPU."""
-    last = {}
+def healthz(address):
+    """The installed dashboard's /healthz, read from the office host (no DDS handshake: each
+    `amdtdc ctl` joining a secured site costs every participant a handshake's CPU)."""
+    r = subprocess.run(["ip", "netns", "exec", "amdtdc-office", "curl", "-s", "--max-time", "3",
+                        f"http://{address}:8080/healthz"], capture_output=True, text=True)
+    try:
+        return json.loads(r.stdout) if r.returncode == 0 else None
+    except ValueError:
+        return None
+
+
+def loop_is_active(address, timeout_s=40):
+    """Waits until the loop is under control: the supervisor ACTIVE or DEGRADED (control goes on,
+    with an alarm: on a loaded 2-core host a secured loop's late commands make DEGRADED
+    episodes common), as the dashboard sees it, with plant outputs fresh (the loop runs)."""
+    seen = []
 
     def active():
-        s = ctl_status(site_file)
-        ok = (s is not None and s["mode"] in ("ACTIVE", "DEGRADED") and "k" in last and
-              s["k"] > last["k"] and len(s["services"]) >= 4 and
-              all(h["alive"] and h["state"] == "running" for h in s["services"]))
-        last.clear()
-        last.update(s or {})
-        return s if ok else None
-    return wait_until(active, timeout_s, every_s=2.0)
+        h = healthz(address)
+        if h is None:
+            seen.append(None)
+            return None
+        ages = h.get("topic_age_s", {})
+        output_age = next((v for k, v in ages.items() if "plant_output" in k), None)
+        seen.append({"supervisor_mode": h.get("supervisor_mode"), "plant_output_age_s": output_age})
+        ok = h.get("supervisor_mode") in ("ACTIVE", "DEGRADED") and output_age is not None and \
+            output_age < 0.5
+        return h if ok else None
+    result = wait_until(active, timeout_s, every_s=1.0)
+    return result or {"failed": True, "seen": seen[-4:]}
 
 
 def test_boot(site, out):
@@ -386,7 +402,11 @@ def test_boot(site, out):
         check(False, f"systemd is installed ({SYSTEMD}, systemd-analyze: deploy/setup.sh installs "
               "the systemd package)")
         return
-    secure = secured_site(out, 41)
+    # The dashboard too: the test reads the loop's state from its /healthz. (Not the recorder:
+    # eight secured participants are more than this 2-core host runs a 1 kHz loop beside.)
+    secure = secured_site(out, 41, office=["supervisor", "dashboard"])
+    site = json.loads(subprocess.run([AMDTDC, "site", "check", secure, "--json"],
+                                     capture_output=True, text=True, check=True).stdout)
     units = {}
     for h in site["hosts"]:
         prefix = os.path.join(out, "root-" + h["name"])
@@ -426,11 +446,25 @@ def test_boot(site, out):
         states = {f"{n}/{u}": f"{b.show(u).get('ActiveState')} {b.show(u).get('StatusText')}"
                   for n, b in booted.items() for u in units[n] if u.endswith(".service")}
         check(up, f"every unit of every host is active: each said READY once matched ({states})")
-        status = loop_is_active(secure)
-        check(status, f"the coordinator started the loop: the actuator is under control "
-              f"({ctl_status(secure)})")
-        if not status:
+        office_host = next(h for h in site["hosts"] if h["name"] == "office")
+        address = office_host["address"]
+        status = loop_is_active(address)
+        check("failed" not in status,
+              f"the coordinator started the loop: the actuator is under control ({status})")
+        if "failed" in status:
             return
+        # The operators' console from the office host, with its ctl identity.
+        c = ctl_status(secure)
+        check(c is not None and c["mode"] in ("ACTIVE", "DEGRADED") and
+              {h["service"] for h in c["services"]} >= {"plant", "wind", "sensor", "controller"} and
+              all(h["alive"] for h in c["services"]),
+              f"amdtdc ctl status --site sees the loop under control and every service alive ({c})")
+        page = subprocess.run(["ip", "netns", "exec", "amdtdc-office", "curl", "-s", "-o",
+                               "/dev/null", "-w", "%{http_code}",
+                               f"http://{office_host['address']}:8080/"],
+                              capture_output=True, text=True)
+        check(page.stdout == "200", f"the installed dashboard serves its page on office's "
+              f"address (HTTP {page.stdout or page.stderr.strip()})")
         roof, control = booted["roof"], booted["control"]
 
         def restarted(b, unit, n):
@@ -441,8 +475,8 @@ def test_boot(site, out):
         control.systemctl("kill", "-s", "KILL", "amdtdc-controller.service")
         s = wait_until(lambda: restarted(control, "amdtdc-controller.service", 1), 20)
         check(s, f"a killed controller is restarted by systemd ({control.show('amdtdc-controller.service')})")
-        s = loop_is_active(secure)
-        check(s, f"the loop is under control again after the controller's restart ({s})")
+        s = loop_is_active(address)
+        check("failed" not in s, f"the loop is under control again after the controller's restart ({s})")
         # A hang: the sensor stops feeding its watchdog; systemd kills and restarts it.
         t_hang = time.monotonic()
         control.systemctl("kill", "-s", "STOP", "amdtdc-sensor.service")
@@ -450,16 +484,16 @@ def test_boot(site, out):
         check(s and time.monotonic() - t_hang < 2 + 1 + 6,
               f"a hung sensor is restarted by its watchdog (WatchdogSec=2) within "
               f"{time.monotonic() - t_hang:.1f} s ({control.show('amdtdc-sensor.service')})")
-        s = loop_is_active(secure)
-        check(s, f"the loop is under control again after the sensor's restart ({s})")
+        s = loop_is_active(address)
+        check("failed" not in s, f"the loop is under control again after the sensor's restart ({s})")
         # The plant: it restarts at step 0, and its wind restarts with it.
         roof.systemctl("kill", "-s", "KILL", "amdtdc-plant.service")
         s = wait_until(lambda: restarted(roof, "amdtdc-plant.service", 1) and
                        restarted(roof, "amdtdc-wind.service", 1), 30)
         check(s, f"a killed plant is restarted, and its wind with it "
               f"({roof.show('amdtdc-plant.service')}, {roof.show('amdtdc-wind.service')})")
-        s = loop_is_active(secure)
-        check(s, f"the loop is under control again after the plant's restart ({s})")
+        s = loop_is_active(address)
+        check("failed" not in s, f"the loop is under control again after the plant's restart ({s})")
     finally:
         for b in booted.values():
             b.stop()
