@@ -188,6 +188,20 @@ void FaultRun::WriteTransitions(JsonWriter& j) const {
   }
   j.EndArray();
   j.EndObject();
+  // The actuator guard's own transitions: its trips (command_timeout, ...) and the modes it was
+  // directed to (code "directive", the supervisor's on amdtdc/actuator).
+  j.BeginObject("actuator");
+  j.BeginArray("transitions");
+  for (const transport::EventMsg& e : events_) {
+    if (e.source != "plant" || e.kind != transport::EventKind::kTransition) continue;
+    j.BeginObject().Number("t_s", e.t_s);
+    j.String("from", safety::ModeName(static_cast<safety::Mode>(e.from_mode)));
+    j.String("to", safety::ModeName(static_cast<safety::Mode>(e.to_mode)));
+    j.String("code", e.code);
+    j.String("reason", e.code + ": " + e.detail).EndObject();
+  }
+  j.EndArray();
+  j.EndObject();
   j.BeginArray("alarms");
   for (const transport::EventMsg& e : events_) {
     if (e.kind != transport::EventKind::kAlarm) continue;

@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     trip.target = "plant";
     trip.mode = 3;  // SAFE
     trip.latched = true;
-    trip.reason = "rogue";
+    trip.reason = "forged by amdtdc-rogue";
     std::int64_t next_trip = 0;
     const std::int64_t t0 = rt::MonotonicNs();
     const std::int64_t end = t0 + static_cast<std::int64_t>(seconds * 1e9);

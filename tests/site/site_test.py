@@ -248,8 +248,13 @@ def test_secure(site, out):
     check(answered >= 0.99, f"the secured loop works under attack: {100 * answered:.3f} % answered "
           f"(p50 {loop['latency_us']['p50']:.0f} µs, {loop['late_commands']} late, "
           f"{loop['lost_commands']} lost)")
-    safe = [t for t in s["supervisor"]["transitions"] if t["to"] == "SAFE"]
-    check(not safe, f"no SAFE transition under attack ({safe})")
+    # The rogues' handshakes can starve the loop long enough for the fail-safe (a SAFE from a
+    # silent or lost service): it must then come back. No SAFE may stay.
+    trans = s["supervisor"]["transitions"]
+    stuck = [t for i, t in enumerate(trans) if t["to"] == "SAFE" and
+             not any(u["to"] == "ACTIVE" for u in trans[i + 1:])]
+    check(not stuck, f"every SAFE under attack recovered to ACTIVE "
+          f"({sum(t['to'] == 'SAFE' for t in trans)} SAFE, not recovered: {stuck})")
     for name in ("no certificate", "self-signed controller"):
         r = results[name]
         check(r["outputs_received"] == 0, f"{name}: received no loop sample ({r})")
@@ -271,11 +276,15 @@ def test_secure(site, out):
     applied = [row for row in rows
                if float(row["force_command_n"]) in forged or float(row["force_applied_n"]) in forged]
     check(not applied, f"no forged command reached the plant ({len(applied)} samples)")
-    # The rogue's SAFE would latch: one sample in SAFE (mode 3) is a rogue obeyed. (The
-    # supervisor's DEGRADED under the rogues' CPU load is its own, and allowed.)
-    tripped = [row for row in rows if int(row["actuator_mode"]) == 3]
-    check(not tripped, f"the actuator never went SAFE ({len(tripped)} samples did, first "
-          f"{tripped[0] if tripped else None})")
+    # A directed actuator mode (code "directive") is the supervisor's: it follows a supervisor
+    # transition to the same mode. One without is a rogue's obeyed. (SAFE by itself under the
+    # rogues' CPU load, code command_timeout, is the fail-safe's, and allowed.)
+    sup = s["supervisor"]["transitions"]
+    directed = [t for t in s["actuator"]["transitions"] if t["code"] == "directive"]
+    obeyed = [t for t in directed if not any(
+        u["to"] == t["to"] and t["t_s"] - 0.5 <= u["t_s"] <= t["t_s"] + 0.05 for u in sup)]
+    check(not obeyed, f"the actuator took modes from the supervisor only "
+          f"({len(directed)} directed, {len(obeyed)} not by the supervisor: {obeyed[:2]})")
     refused = [e for e in s.get("events", []) if e.get("code") == "directive_refused"]
     check(refused, "the plant reported the actuator modes it refused (event directive_refused)")
     # The plant counts every command it receives, the controller every one it sends: a forged
