@@ -276,13 +276,15 @@ def test_secure(site, out):
     applied = [row for row in rows
                if float(row["force_command_n"]) in forged or float(row["force_applied_n"]) in forged]
     check(not applied, f"no forged command reached the plant ({len(applied)} samples)")
-    # A directed actuator mode (code "directive") is the supervisor's: it follows a supervisor
-    # transition to the same mode. One without is a rogue's obeyed. (SAFE by itself under the
-    # rogues' CPU load, code command_timeout, is the fail-safe's, and allowed.)
+    # A directed actuator mode (code "directive") carries the reason of the directive; the
+    # supervisor's is the reason of its own transition to that mode. One that matches no
+    # supervisor transition is a rogue's obeyed. (SAFE by itself under the rogues' CPU load,
+    # code command_timeout, is the fail-safe's, and allowed.) Matched by text, not time: the
+    # supervisor's clock of the loop runs ahead of the plant's under load.
     sup = s["supervisor"]["transitions"]
     directed = [t for t in s["actuator"]["transitions"] if t["code"] == "directive"]
     obeyed = [t for t in directed if not any(
-        u["to"] == t["to"] and t["t_s"] - 0.5 <= u["t_s"] <= t["t_s"] + 0.05 for u in sup)]
+        u["to"] == t["to"] and t["reason"].endswith(u["reason"]) for u in sup)]
     check(not obeyed, f"the actuator took modes from the supervisor only "
           f"({len(directed)} directed, {len(obeyed)} not by the supervisor: {obeyed[:2]})")
     refused = [e for e in s.get("events", []) if e.get("code") == "directive_refused"]
