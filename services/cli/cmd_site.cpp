@@ -187,9 +187,7 @@ int SiteInstall(const SiteOptions& o) {
   io.watchdog_s = o.watchdog_s;
   // Everything is checked before anything is written.
   std::vector<std::string> executables = {"amdtdc"};
-  for (const std::string& x : host.services) {
-    executables.push_back(x == "controller-standby" ? "amdtdc-controller" : "amdtdc-" + x);
-  }
+  for (const std::string& x : host.services) executables.push_back(site::ExecutableOf(x));
   for (const std::string& exe : executables) {
     if (access((io.bin_dir / exe).c_str(), X_OK) != 0) {
       throw InputError("--bin " + io.bin_dir.string() + ": no executable " + exe +

@@ -17,10 +17,6 @@ int FifoPriority(const std::string& service) {
   return 0;
 }
 
-std::string Executable(const std::string& service) {
-  return service == "controller-standby" ? "amdtdc-controller" : "amdtdc-" + service;
-}
-
 /// systemd treats % as a specifier and a backslash as an escape in ExecStart=.
 std::string Escape(const std::string& text) {
   std::string out;
@@ -75,7 +71,7 @@ std::string ServiceUnit(const Site& site, const Host& host, const std::string& s
     u += "ExecStartPre=/bin/sh -c 'if [ -d " + r + " ]; then mv " + r + " " + r +
          ".$(date +%%Y%%m%%dT%%H%%M%%S); fi'\n";
   }
-  u += "ExecStart=" + Quote(o.bin_dir / Executable(service)) +
+  u += "ExecStart=" + Quote(o.bin_dir / ExecutableOf(service)) +
        ServiceArgs(site, host, service, l, o) + "\n";
   u += "WatchdogSec=" + std::to_string(o.watchdog_s) + "\n";
   u += "Restart=on-failure\n";
@@ -136,6 +132,10 @@ std::string TargetUnit(const Site& site, const Host& host, const std::vector<std
 InstallLayout::InstallLayout(const fs::path& prefix)
     : units(prefix / "etc/systemd/system"), etc(prefix / "etc/amdtdc"),
       state(prefix / "var/lib/amdtdc") {}
+
+std::string ExecutableOf(const std::string& service) {
+  return service == "controller-standby" ? "amdtdc-controller" : "amdtdc-" + service;
+}
 
 std::string UnitName(const std::string& service) { return "amdtdc-" + service + ".service"; }
 

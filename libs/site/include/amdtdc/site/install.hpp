@@ -48,6 +48,9 @@ struct InstallFile {
   std::string text;
 };
 
+/// The executable that runs `service`: "amdtdc-plant"; the standby runs "amdtdc-controller".
+std::string ExecutableOf(const std::string& service);
+
 /// The unit name of `service`: "amdtdc-plant.service".
 std::string UnitName(const std::string& service);
 inline constexpr const char* kTargetUnit = "amdtdc.target";
